@@ -1,0 +1,45 @@
+"""shadertoy-local: Shadertoy-exact GLSL live coding, headless rendering and snapshot tests.
+
+Importing the package is cheap: GL, EGL and glfw load only when a context is made.
+
+Example:
+    >>> import shadertoy_local as st
+    >>> image = st.render("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }",
+    ...                   st.FrameState(size=(64, 36)))
+"""
+
+__version__ = "0.1.0"
+
+from .diagnostics import Diagnostic
+from .errors import (
+    ContextError,
+    IncludeError,
+    OutputError,
+    ProjectError,
+    RenderError,
+    ShaderCompileError,
+    ShadertoyLocalError,
+)
+from .frame import FrameState
+from .headless import render
+from .renderer import ImageRenderer
+from .source import ShaderSource, assemble_image_pass
+
+__all__ = [
+    "ContextError",
+    "Diagnostic",
+    "FrameState",
+    "ImageRenderer",
+    "IncludeError",
+    "OutputError",
+    "ProjectError",
+    "RenderError",
+    "ShaderCompileError",
+    "ShaderSource",
+    "ShadertoyLocalError",
+    "assemble_image_pass",
+    "headless_context",
+    "render",
+]
+
+from .context import headless_context  # noqa: E402

@@ -1,0 +1,7 @@
+"""`python -m shadertoy_local`."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

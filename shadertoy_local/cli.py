@@ -1,0 +1,195 @@
+"""Command line: parse, call, turn errors into one clear message and an exit code.
+
+Exit codes: 0 success; 1 the shader did not compile or link (diagnostics on stderr); 2 usage or input error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import math
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from . import __version__
+from .errors import IncludeError, ShaderCompileError, ShadertoyLocalError
+
+EXIT_OK, EXIT_COMPILE, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line naming the command, and exits with 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'WxH' -> (W, H) with both at least 1."""
+    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 1920x1080, got {text!r}")
+    w, h = int(m[1]), int(m[2])
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"size must be at least 1x1, got {text!r} (e.g. 1920x1080)")
+    return w, h
+
+
+def _floats(text: str, count: int, example: str) -> tuple[float, ...]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, e.g. {example}, got {text!r}")
+    return values
+
+
+def parse_mouse(text: str) -> tuple[float, float, float, float]:
+    """'X,Y,Z,W': the four iMouse components as the shader sees them."""
+    x, y, z, w = _floats(text, 4, "320,180,320,-180")
+    return x, y, z, w
+
+
+_ISO = re.compile(r"(\d{4})-(\d{1,2})-(\d{1,2})(?:[T ](\d{1,2}):(\d{2})(?::(\d{2})(\.\d+)?)?)?")
+
+
+def parse_date(text: str) -> tuple[float, float, float, float]:
+    """An ISO date-time (2024-01-15T01:00:00.5) or the four iDate components 'Y,M,D,S' (month 0-11)."""
+    m = _ISO.fullmatch(text.strip())
+    if m:
+        try:
+            moment = dt.datetime(int(m[1]), int(m[2]), int(m[3]), int(m[4] or 0), int(m[5] or 0), int(m[6] or 0))
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"bad date {text!r}: {exc}") from None
+        seconds = moment.hour * 3600 + moment.minute * 60 + moment.second + float(m[7] or 0.0)
+        return float(moment.year), float(moment.month - 1), float(moment.day), seconds
+    if "," in text:
+        return _idate_components(text)
+    raise argparse.ArgumentTypeError(
+        f"expected an ISO date-time such as 2024-01-15T01:00:00.5 or Y,M,D,S such as 2024,0,15,3600.5, got {text!r}")
+
+
+def _idate_components(text: str) -> tuple[float, float, float, float]:
+    y, mo, d, s = _floats(text, 4, "2024,0,15,3600.5")
+    if not (0 <= mo <= 11 and 1 <= d <= 31 and 0 <= s < 86400):
+        raise argparse.ArgumentTypeError(
+            f"iDate {text!r} out of range: month is 0-11, day 1-31, seconds 0-86399.99")
+    return y, mo, d, s
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a number, e.g. 1.5, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, e.g. 60, got {text!r}")
+    return value
+
+
+def _frame(text: str) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", text):
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, e.g. 120, got {text!r}")
+    return int(text)
+
+
+def _include_dir(text: str) -> Path:
+    p = Path(text)
+    if not p.is_dir():
+        raise argparse.ArgumentTypeError(f"include folder {text!r} does not exist (or is not a folder)")
+    return p
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="shadertoy-local", description="Shadertoy-exact GLSL, locally.")
+    parser.add_argument("--version", action="version", version=f"shadertoy-local {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    r = sub.add_parser("render", help="render one frame of a shader to PNG (or .npy floats), headless",
+                       description="Render one frame headless through EGL. With no SHADER: the bundled demo.")
+    r.add_argument("shader", nargs="?", metavar="SHADER", help="a .glsl file with mainImage (default: the demo)")
+    r.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.png (8-bit, what the site shows) or OUT.npy (float32 RGBA, unclamped)")
+    r.add_argument("--size", type=parse_size, default=(640, 360), metavar="WxH", help="default 640x360")
+    r.add_argument("--time", type=_finite_float, metavar="T", help="iTime in seconds (default frame/fps)")
+    r.add_argument("--frame", type=_frame, default=0, metavar="N", help="iFrame (default 0)")
+    r.add_argument("--fps", type=_positive_float, default=60.0, help="iFrameRate; iTimeDelta = 1/fps (default 60)")
+    r.add_argument("--mouse", type=parse_mouse, default=(0.0, 0.0, 0.0, 0.0), metavar="X,Y,Z,W",
+                   help="iMouse as the shader sees it (default 0,0,0,0)")
+    r.add_argument("--date", type=parse_date, metavar="DATE",
+                   help="iDate: ISO date-time or Y,M,D,S (month 0-11); default: now, as on the site")
+    r.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
+                   help="search DIR for #include <...> (before the bundled library); repeatable")
+    r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
+                   help="auto: 300 es where the context supports it (as WebGL2), else 330")
+    r.set_defaults(func=_cmd_render)
+
+    i = sub.add_parser("info", help="describe the headless OpenGL context")
+    i.set_defaults(func=_cmd_info)
+    return parser
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from .context import choose_glsl_version, headless_context
+    from .encode import ARRAY_SUFFIXES, IMAGE_SUFFIXES, check_output_path, write_npy, write_png
+    from .frame import FrameState, idate_now
+    from .headless import default_demo_path
+    from .renderer import ImageRenderer
+    from .source import ShaderSource, assemble_image_pass
+
+    out = check_output_path(args.output, IMAGE_SUFFIXES + ARRAY_SUFFIXES)
+    source = ShaderSource.from_file(args.shader or default_demo_path())
+    state = FrameState.offline(size=args.size, frame=args.frame, fps=args.fps, time=args.time,
+                               mouse=args.mouse, date=args.date or idate_now())
+    ctx = headless_context()
+    version = choose_glsl_version(ctx, args.glsl_version)
+    renderer = ImageRenderer(ctx, assemble_image_pass(source, glsl_version=version,
+                                                      include_dirs=args.include_dirs))
+    if out.suffix.lower() in ARRAY_SUFFIXES:
+        write_npy(out, renderer.render(state, "rgba32f"))
+    else:
+        write_png(out, renderer.render(state, "rgba8"))
+    print(f"wrote {out} ({state.size[0]}x{state.size[1]}, iTime {state.time:g}, iFrame {state.frame})")
+    return EXIT_OK
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from .context import describe, headless_context
+
+    for line in describe(headless_context()).lines():
+        print(line)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code instead of exiting.
+
+    Example:
+        >>> main(["render", "-o", "demo.png"])  # doctest: +SKIP
+        0
+    """
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ShaderCompileError, IncludeError) as exc:
+        print(exc, file=sys.stderr)
+        return EXIT_COMPILE
+    except ShadertoyLocalError as exc:
+        print(f"shadertoy-local {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("shadertoy-local: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,141 @@
+"""Driver compile/link logs -> structured diagnostics at (file, line, column) of the user's own text.
+
+Log formats understood (one message per line):
+
+    Mesa          0:12(5): error: `foo' undeclared
+    NVIDIA        0(12) : error C1008: undefined variable "foo"
+    ANGLE / AMD   ERROR: 0:12: 'foo' : undeclared identifier      (also WARNING:)
+
+A line in any other format is kept as a raw diagnostic (no location), never dropped. Only the reported
+line number is used for mapping; the source-string number is ignored because Mesa prints 0 for semantic
+errors whatever `#line` said (see source.py for the numbering scheme that makes this safe).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .source import LineMap
+
+_MESA = re.compile(r"^\s*(?P<string>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*(?P<sev>error|warning|info)\s*:\s*(?P<msg>.*)$",
+                   re.IGNORECASE)
+_NVIDIA = re.compile(r"^\s*(?P<string>\d+)\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning|fatal error)\s*"
+                     r"(?P<code>[A-Z]\d+)?\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
+_ANGLE = re.compile(r"^\s*(?P<sev>ERROR|WARNING|INFO)\s*:\s*(?P<string>\d+):(?P<line>\d+)\s*:\s*(?P<msg>.*)$",
+                    re.IGNORECASE)
+
+# moderngl wraps the driver log in a banner; these lines are moderngl's, not the driver's.
+_BANNER = re.compile(r"^(GLSL Compiler failed|GLSL Linker failed|vertex_shader|fragment_shader|"
+                     r"geometry_shader|=+)\s*$")
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One compiler message; `path`/`line` are None when the driver gave no location we could map."""
+
+    severity: str
+    message: str
+    path: str | None = None
+    line: int | None = None
+    column: int | None = None
+    source_line: str | None = None
+
+    def location(self) -> str:
+        """`path:line:col` (the parts that are known), the form editors and terminals make clickable."""
+        parts = [p for p in (self.path, self.line, self.column) if p is not None]
+        return ":".join(str(p) for p in parts)
+
+    def format(self, *, with_source: bool = True) -> str:
+        """`path:line:col: error: message`, then the source line and a caret under the column."""
+        where = self.location()
+        head = f"{where}: {self.severity}: {self.message}" if where else f"{self.severity}: {self.message}"
+        if not with_source or self.source_line is None:
+            return head
+        src = self.source_line.rstrip("\n")
+        out = [head, "    " + src]
+        if self.column is not None and 1 <= self.column <= len(src) + 1:
+            # Keep tabs so the caret lines up with the source line in any terminal.
+            pad = "".join(ch if ch == "\t" else " " for ch in src[: self.column - 1])
+            out.append("    " + pad + "^")
+        return "\n".join(out)
+
+
+@dataclass(frozen=True)
+class RawDiagnostic:
+    """A parsed log line before mapping: the driver's own numbers."""
+
+    severity: str
+    message: str
+    source_string: int | None
+    line: int | None
+    column: int | None
+    text: str
+
+
+def _severity(word: str) -> str:
+    word = word.lower()
+    return "error" if "error" in word else word
+
+
+def parse_log(log: str) -> list[RawDiagnostic]:
+    """Split a driver log into messages; unknown lines become location-less raw messages."""
+    result: list[RawDiagnostic] = []
+    for text in log.splitlines():
+        if not text.strip() or _BANNER.match(text.strip()):
+            continue
+        m = _MESA.match(text)
+        if m:
+            result.append(RawDiagnostic(_severity(m["sev"]), m["msg"].strip(), int(m["string"]),
+                                        int(m["line"]), int(m["col"]), text))
+            continue
+        m = _NVIDIA.match(text)
+        if m:
+            msg = m["msg"].strip()
+            if m["code"]:
+                msg = f"{m['code']}: {msg}"
+            result.append(RawDiagnostic(_severity(m["sev"]), msg, int(m["string"]), int(m["line"]), None, text))
+            continue
+        m = _ANGLE.match(text)
+        if m:
+            result.append(RawDiagnostic(_severity(m["sev"]), m["msg"].strip(), int(m["string"]),
+                                        int(m["line"]), None, text))
+            continue
+        result.append(RawDiagnostic("error" if "error" in text.lower() else "note", text.strip(),
+                                    None, None, None, text))
+    return result
+
+
+def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnostic]:
+    """Translate driver line numbers to the user's files through the line map."""
+    out: list[Diagnostic] = []
+    for r in raw:
+        where = line_map.lookup(r.line) if r.line is not None else None
+        if where is None:
+            # Unknown format or a number outside our scheme: show the driver's words as they are.
+            out.append(Diagnostic(r.severity, r.message if r.line is None else r.text.strip()))
+            continue
+        out.append(Diagnostic(r.severity, r.message, where.path, where.line, r.column, where.text))
+    return out
+
+
+def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: str,
+                        entry_point: str = "void mainImage(out vec4 fragColor, in vec2 fragCoord)") -> list[Diagnostic]:
+    """Replace errors inside the host's generated main() with one plain message about the entry point."""
+    host = line_map.host_main_path
+    in_host = [d for d in diags if d.path == host]
+    if not in_host:
+        return diags
+    others = [d for d in diags if d.path != host]
+    text = " ".join(d.message for d in in_host).lower()
+    if "main" in text and ("redefin" in text or "redeclar" in text or "multiple" in text) \
+            and "mainimage" not in text:
+        msg = (f"this file defines main(): a Shadertoy pass defines {entry_point} instead "
+               "(the host supplies main)")
+    else:
+        msg = (f"no function {entry_point} found: a Shadertoy image pass must define it "
+               "(check its name and parameter types)")
+    return others + [Diagnostic("error", msg, main_path)]
+

@@ -1,0 +1,66 @@
+"""Writers for rendered frames: PNG (8-bit, what the shader showed) and .npy (float32, exact values).
+
+Every writer checks the destination first and writes through a temporary file in the same folder that is
+renamed into place, so a failed or interrupted write never leaves a half-written file behind.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from .errors import OutputError
+
+IMAGE_SUFFIXES = (".png",)
+ARRAY_SUFFIXES = (".npy",)
+
+
+def check_output_path(path: str | os.PathLike[str], suffixes: tuple[str, ...]) -> Path:
+    """Validate an output path before any work is done; raise OutputError naming the path and the fix."""
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise OutputError(f"{path}: unknown output type {p.suffix or '(no extension)'!r}: "
+                          f"use one of {', '.join(suffixes)}")
+    if p.is_dir():
+        raise OutputError(f"{path}: is a directory: give a file name such as {p / ('out' + suffixes[0])}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"{path}: folder {str(parent)!r} does not exist: create it first")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise OutputError(f"{path}: not writable: choose a folder you can write to")
+    return p
+
+
+def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_png(path: str | os.PathLike[str], rgba: np.ndarray) -> Path:
+    """Write an (h, w, 4) uint8 image (row 0 on top) as an RGB PNG; the image pass's alpha is always 1."""
+    from PIL import Image
+
+    p = check_output_path(path, IMAGE_SUFFIXES)
+    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB")
+    _atomic_write(p, lambda f: image.save(f, format="PNG"))
+    return p
+
+
+def write_npy(path: str | os.PathLike[str], array: np.ndarray) -> Path:
+    """Write a float32 (h, w, 4) array as .npy, unclamped."""
+    p = check_output_path(path, ARRAY_SUFFIXES)
+    _atomic_write(p, lambda f: np.save(f, np.asarray(array, dtype=np.float32)))
+    return p

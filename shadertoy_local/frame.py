@@ -1,0 +1,78 @@
+"""FrameState: everything that changes from frame to frame, passed to the renderer as a value.
+
+The renderer reads no clock, file or device: time, frame, mouse, date and size all arrive here, which is what
+makes headless renders, recordings and snapshot tests deterministic.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from dataclasses import dataclass
+
+Vec4 = tuple[float, float, float, float]
+
+
+def _finite(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class FrameState:
+    """The inputs of one frame, in the units the shader sees.
+
+    Args:
+        size: (width, height) of the image in pixels; iResolution = (w, h, 1).
+        time: iTime in seconds.
+        frame: iFrame.
+        time_delta: iTimeDelta in seconds.
+        frame_rate: iFrameRate.
+        mouse: iMouse exactly as the shader sees it (x, y, z, w).
+        date: iDate (year, month 0-11, day 1-31, seconds since midnight).
+    """
+
+    size: tuple[int, int] = (640, 360)
+    time: float = 0.0
+    frame: int = 0
+    time_delta: float = 1.0 / 60.0
+    frame_rate: float = 60.0
+    mouse: Vec4 = (0.0, 0.0, 0.0, 0.0)
+    date: Vec4 = (0.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        w, h = self.size
+        if not (isinstance(w, int) and isinstance(h, int) and w > 0 and h > 0):
+            raise ValueError(f"size must be two positive whole numbers of pixels, got {self.size!r}")
+        if not isinstance(self.frame, int) or self.frame < 0:
+            raise ValueError(f"frame must be a whole number >= 0, got {self.frame!r}")
+        for name in ("time", "time_delta", "frame_rate"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        for name in ("mouse", "date"):
+            values = tuple(_finite(name, v) for v in getattr(self, name))
+            if len(values) != 4:
+                raise ValueError(f"{name} needs four numbers, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, values)
+
+    @classmethod
+    def offline(cls, *, size: tuple[int, int], frame: int = 0, fps: float = 60.0, time: float | None = None,
+                mouse: Vec4 = (0.0, 0.0, 0.0, 0.0), date: Vec4 = (0.0, 0.0, 0.0, 0.0)) -> FrameState:
+        """A frame of an offline render: iTimeDelta = 1/fps, iFrameRate = fps, iTime defaults to frame/fps."""
+        fps = _finite("fps", fps)
+        if fps <= 0:
+            raise ValueError(f"fps must be > 0, got {fps!r}")
+        return cls(size=size, time=frame / fps if time is None else time, frame=frame,
+                   time_delta=1.0 / fps, frame_rate=fps, mouse=mouse, date=date)
+
+
+def idate(moment: _dt.datetime) -> Vec4:
+    """iDate for a moment: (year, month 0-11, day, seconds since midnight including the fraction)."""
+    seconds = moment.hour * 3600 + moment.minute * 60 + moment.second + moment.microsecond / 1e6
+    return (float(moment.year), float(moment.month - 1), float(moment.day), float(seconds))
+
+
+def idate_now() -> Vec4:
+    """iDate of the current local time, as the site fills it."""
+    return idate(_dt.datetime.now())

@@ -1,0 +1,158 @@
+"""The renderer: owns the GL objects of a pass and draws one frame from a FrameState.
+
+It reads no clock, file or keyboard. Readback flips rows so that row 0 of every returned array is the top
+row of the image (fragCoord.y = height - 0.5).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from .diagnostics import explain_host_errors, map_diagnostics, parse_log
+from .errors import RenderError, ShaderCompileError
+from .frame import FrameState
+from .source import AssembledSource
+
+if TYPE_CHECKING:
+    import moderngl
+
+Target = Literal["rgba8", "rgba32f"]
+_DTYPES: dict[str, tuple[str, type]] = {"rgba8": ("f1", np.uint8), "rgba32f": ("f4", np.float32)}
+SAMPLE_RATE = 44100.0
+
+
+def compile_program(ctx: moderngl.Context, source: AssembledSource) -> moderngl.Program:
+    """Compile and link a pass; compiler messages become a ShaderCompileError mapped to the user's files."""
+    import moderngl
+
+    try:
+        return ctx.program(vertex_shader=source.vertex, fragment_shader=source.fragment)
+    except moderngl.Error as exc:
+        log = str(exc)
+        if "vertex_shader" in log.split("\n=", 1)[0]:
+            # Our own vertex shader failed: not the user's fault, so show the driver's words unchanged.
+            raise ShaderCompileError(f"internal vertex shader failed to compile on this driver:\n{log}",
+                                     [], log) from None
+        diags = map_diagnostics(parse_log(log), source.line_map)
+        diags = explain_host_errors(diags, source.line_map, source.main_path)
+        errors = sum(d.severity == "error" for d in diags)
+        summary = f"{source.main_path}: {errors} error{'s' if errors != 1 else ''}, shader not compiled"
+        text = "\n".join(d.format() for d in diags) + "\n" + summary
+        raise ShaderCompileError(text, diags, log) from None
+
+
+def size_limit(ctx: moderngl.Context) -> int:
+    """The largest width or height a render target may have on this context."""
+    info: dict[str, Any] = ctx.info
+    viewport = info.get("GL_MAX_VIEWPORT_DIMS", (1 << 30, 1 << 30))
+    return int(min(info["GL_MAX_TEXTURE_SIZE"], viewport[0], viewport[1],
+                   info.get("GL_MAX_RENDERBUFFER_SIZE", 1 << 30)))
+
+
+class ImageRenderer:
+    """Renders a single image pass.
+
+    Example:
+        >>> from shadertoy_local import headless_context, assemble_image_pass, ShaderSource, FrameState
+        >>> ctx = headless_context()
+        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
+        >>> ImageRenderer(ctx, src).render(FrameState(size=(4, 2))).shape
+        (2, 4, 4)
+    """
+
+    def __init__(self, ctx: moderngl.Context, source: AssembledSource) -> None:
+        self.ctx = ctx
+        self.source = source
+        self.program = compile_program(ctx, source)
+        self._vao = ctx.vertex_array(self.program, [])
+        # An unbound channel samples as (0,0,0,1), as an empty texture unit does in WebGL2.
+        self._black = ctx.texture((1, 1), 4, bytes([0, 0, 0, 255]))
+        self._targets: dict[tuple[int, int, str], moderngl.Framebuffer] = {}
+        self._limit = size_limit(ctx)
+        self._unbound = ctx.detect_framebuffer(0)
+
+    def _target(self, size: tuple[int, int], target: str) -> moderngl.Framebuffer:
+        import moderngl
+
+        key = (size[0], size[1], target)
+        fbo = self._targets.get(key)
+        if fbo is None:
+            if max(size) > self._limit:
+                raise RenderError(f"size {size[0]}x{size[1]} is larger than this GL allows "
+                                  f"({self._limit} pixels per side on {self.ctx.info['GL_RENDERER']})")
+            try:
+                tex = self.ctx.texture(size, 4, dtype=_DTYPES[target][0])
+                fbo = self.ctx.framebuffer(color_attachments=[tex])
+            except moderngl.Error as exc:
+                raise RenderError(f"cannot create a {size[0]}x{size[1]} {target} target: {exc}") from None
+            # Keep one size per kind: a renderer that follows a resizing window must not pile up targets.
+            for old in [k for k in self._targets if k[2] == target]:
+                self._release(self._targets.pop(old))
+            self._targets[key] = fbo
+        return fbo
+
+    def _release(self, fbo: moderngl.Framebuffer) -> None:
+        # moderngl re-binds the framebuffer it last used; bind framebuffer 0 first so it never binds a deleted one.
+        self._unbound.use()
+        for tex in fbo.color_attachments:
+            tex.release()
+        fbo.release()
+
+    def _set_uniforms(self, state: FrameState) -> None:
+        w, h = state.size
+        values: dict[str, Any] = {
+            "iResolution": (float(w), float(h), 1.0),
+            "iTime": state.time,
+            "iChannelTime": [0.0] * 4,
+            "iMouse": state.mouse,
+            "iDate": state.date,
+            "iSampleRate": SAMPLE_RATE,
+            "iChannelResolution": [(0.0, 0.0, 0.0)] * 4,
+            "iFrame": state.frame,
+            "iTimeDelta": state.time_delta,
+            "iFrameRate": state.frame_rate,
+        }
+        for name, value in values.items():
+            uniform = self.program.get(name, None)  # optimised-out uniforms are simply absent
+            if uniform is None:
+                continue
+            if isinstance(value, list):
+                count = max(1, getattr(uniform, "array_length", len(value)))
+                uniform.write(np.asarray(value[:count], dtype="f4").tobytes())
+            else:
+                uniform.value = value
+        for unit in range(4):
+            sampler = self.program.get(f"iChannel{unit}", None)
+            if sampler is not None:
+                sampler.value = unit
+            self._black.use(location=unit)
+
+    def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
+        """Render one frame into the target of `state.size`; returns the framebuffer (no readback)."""
+        import moderngl
+
+        fbo = self._target(state.size, target)
+        fbo.use()
+        self.ctx.viewport = (0, 0, *state.size)
+        self._set_uniforms(state)
+        self._vao.render(mode=moderngl.TRIANGLES, vertices=3)
+        return fbo
+
+    def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
+        """Render and read back: uint8 (rgba8) or unclamped float32 (rgba32f), shape (h, w, 4), row 0 on top."""
+        fbo = self.draw(state, target)
+        dtype_code, np_type = _DTYPES[target]
+        w, h = state.size
+        data = fbo.read(components=4, dtype=dtype_code, alignment=1)
+        return np.frombuffer(data, dtype=np_type).reshape(h, w, 4)[::-1].copy()
+
+    def release(self) -> None:
+        """Free the GL objects (the context stays)."""
+        for fbo in self._targets.values():
+            self._release(fbo)
+        self._targets.clear()
+        self._vao.release()
+        self._black.release()
+        self.program.release()

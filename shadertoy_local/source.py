@@ -1,0 +1,303 @@
+"""Source assembly: a pass's GLSL text plus a line map back to the user's files. No GL here.
+
+Layout of an assembled image pass::
+
+    #version 300 es | 330 core
+    <header: precision, uniforms in the spec's order, HW_PERFORMANCE, iGlobalTime>   file 1
+    <Common code, includes expanded>                                                file k
+    <the pass's code, includes expanded>                                            file k
+    <host main(): calls mainImage, forces alpha to 1>                               file 2
+
+Line numbering: every file gets its own block of LINE_BLOCK line numbers (`#line` base+L before each run of
+lines), so the reported line number alone names the file and line. The source-string number is also set
+but never trusted: Mesa prints 0 for semantic errors whatever `#line` said. `#line N` numbers the NEXT line.
+
+Includes: `#include "rel.glsl"` looks beside the including file, then on the search path; `#include
+<name.glsl>` looks on the search path only: each include directory in order, then the bundled library.
+Include-once rule: a file (by resolved real path) is inserted the first time it is included in a pass and
+skipped afterwards, like an implied `#pragma once`. Includes are expanded before the GLSL preprocessor runs,
+so an `#include` inside `#if 0` still counts. Including a file that is being included (a cycle) is an error.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .diagnostics import Diagnostic
+from .errors import IncludeError, ProjectError
+from .textfile import read_source_text
+
+GLSL_VERSIONS = ("300es", "330")
+LINE_BLOCK = 100_000
+HEADER_PATH = "<shadertoy header>"
+HOST_MAIN_PATH = "<shadertoy main>"
+
+_INCLUDE = re.compile(r'^\s*#\s*include\b(?P<rest>.*)$')
+_INCLUDE_NAME = re.compile(r'^\s*(?:"(?P<quoted>[^"]+)"|<(?P<angled>[^>]+)>)\s*(?://.*|/\*.*)?$')
+
+# The uniform header of every image, buffer and cubemap pass, in the site's order and types.
+_UNIFORMS = """\
+uniform vec3 iResolution;
+uniform float iTime;
+uniform float iChannelTime[4];
+uniform vec4 iMouse;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform vec3 iChannelResolution[4];
+uniform int iFrame;
+uniform float iTimeDelta;
+uniform float iFrameRate;"""
+
+_IMAGE_MAIN = """\
+out vec4 shadertoy_FragColor;
+void main() {
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+    mainImage(color, gl_FragCoord.xy);
+    shadertoy_FragColor = vec4(color.rgb, 1.0);
+}"""
+
+VERTEX_SHADER_BODY = """\
+void main() {
+    // One triangle that covers the viewport: (-1,-1), (3,-1), (-1,3).
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}"""
+
+
+def bundled_shader_dir() -> Path:
+    """The GLSL library shipped with the package (inside the wheel), or the checkout's shaders/ folder."""
+    here = Path(__file__).resolve().parent
+    inside = here / "shaders"
+    return inside if inside.is_dir() else here.parent / "shaders"
+
+
+def version_line(glsl_version: str) -> str:
+    """The `#version` line for '300es' or '330'."""
+    if glsl_version not in GLSL_VERSIONS:
+        raise ValueError(f"unknown GLSL version {glsl_version!r}: expected one of {', '.join(GLSL_VERSIONS)}")
+    return "#version 300 es" if glsl_version == "300es" else "#version 330 core"
+
+
+def vertex_shader(glsl_version: str) -> str:
+    """The full-screen-triangle vertex shader, in the same GLSL version as the fragment shader."""
+    return version_line(glsl_version) + "\n" + VERTEX_SHADER_BODY + "\n"
+
+
+def header_text(glsl_version: str, channel_types: Sequence[str] = ("2D", "2D", "2D", "2D")) -> str:
+    """Everything after `#version` and before Common: precision, uniforms, defines."""
+    lines = []
+    if glsl_version == "300es":
+        lines += ["precision highp float;", "precision highp int;", "precision mediump sampler3D;"]
+    lines.append(_UNIFORMS)
+    for i, kind in enumerate(channel_types):
+        lines.append(f"uniform sampler{kind} iChannel{i};")
+    lines += ["#define HW_PERFORMANCE 1", "#define iGlobalTime iTime"]
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class ShaderSource:
+    """GLSL text with the name it is shown under and the folder its quoted includes are relative to."""
+
+    text: str
+    path: str = "<string>"
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> ShaderSource:
+        """Read a shader file (ProjectError with a clear message if it cannot be used)."""
+        text = read_source_text(path)
+        return cls(text, str(path), Path(path).resolve().parent)
+
+
+@dataclass(frozen=True)
+class Location:
+    """A line of a user's (or the host's) file."""
+
+    path: str
+    line: int
+    text: str
+
+
+class LineMap:
+    """Maps the line numbers a driver reports back to (file, line, text)."""
+
+    host_header_path = HEADER_PATH
+    host_main_path = HOST_MAIN_PATH
+
+    def __init__(self) -> None:
+        self._paths: list[str] = []
+        self._lines: list[list[str]] = []
+
+    def add_file(self, path: str, lines: list[str]) -> int:
+        """Register a file; returns its index (its line block is index + 1)."""
+        if len(lines) >= LINE_BLOCK - 1:
+            raise ProjectError(f"{path}: {len(lines)} lines is too long: at most {LINE_BLOCK - 2} lines per file")
+        self._paths.append(path)
+        self._lines.append(lines)
+        return len(self._paths) - 1
+
+    def line_directive(self, index: int, line: int) -> str:
+        """`#line` that makes the NEXT line of output be `line` of file `index`."""
+        return f"#line {(index + 1) * LINE_BLOCK + line} {index}"
+
+    def lookup(self, reported: int) -> Location | None:
+        """The file and line a reported line number stands for, or None if outside every block."""
+        index, line = divmod(reported, LINE_BLOCK)
+        index -= 1
+        if not 0 <= index < len(self._paths):
+            return None
+        lines = self._lines[index]
+        text = lines[line - 1] if 1 <= line <= len(lines) else ""
+        return Location(self._paths[index], line, text)
+
+    @property
+    def paths(self) -> list[str]:
+        return list(self._paths)
+
+
+@dataclass(frozen=True)
+class AssembledSource:
+    """A pass ready for the compiler, plus what is needed to map errors and watch files."""
+
+    fragment: str
+    vertex: str
+    line_map: LineMap
+    glsl_version: str
+    main_path: str
+    dependencies: tuple[Path, ...]
+
+
+def display_path(path: Path) -> str:
+    """A path as a user wants to read (and click) it: relative to the working directory when inside it."""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:  # another drive on Windows
+        return str(path)
+    return str(path) if rel.startswith("..") else rel
+
+
+def _scan_comments(line: str, in_block: bool) -> bool:
+    """Whether a /* */ comment is still open at the end of `line`, given whether it was open at its start."""
+    i = 0
+    while i < len(line):
+        if in_block:
+            end = line.find("*/", i)
+            if end < 0:
+                return True
+            in_block, i = False, end + 2
+        elif line.startswith("//", i):
+            return False
+        elif line.startswith("/*", i):
+            in_block, i = True, i + 2
+        else:
+            i += 1
+    return in_block
+
+
+class _Expander:
+    """Expands #include recursively into output lines with #line directives."""
+
+    def __init__(self, include_dirs: Sequence[Path], line_map: LineMap) -> None:
+        self.search = [Path(d) for d in include_dirs] + [bundled_shader_dir()]
+        self.line_map = line_map
+        self.done: set[Path] = set()
+        self.stack: list[Path] = []
+        self.dependencies: list[Path] = []
+        self.out: list[str] = []
+
+    def add(self, text: str, path: str, real: Path | None, base_dir: Path) -> None:
+        lines = text.splitlines()
+        index = self.line_map.add_file(path, lines)
+        if real is not None:
+            self.done.add(real)
+            self.stack.append(real)
+            self.dependencies.append(real)
+        self.out.append(self.line_map.line_directive(index, 1))
+        in_block = False
+        for number, line in enumerate(lines, start=1):
+            m = None if in_block else _INCLUDE.match(line)
+            in_block = _scan_comments(line, in_block)
+            if m is None:
+                self.out.append(line)
+                continue
+            self._include(m["rest"], path, number, line, base_dir)
+            self.out.append(self.line_map.line_directive(index, number + 1))
+        if real is not None:
+            self.stack.pop()
+
+    def _error(self, path: str, number: int, line: str, message: str) -> IncludeError:
+        column = line.find("#") + 1 or None
+        return IncludeError(Diagnostic("error", message, path, number, column, line))
+
+    def _include(self, rest: str, path: str, number: int, line: str, base_dir: Path) -> None:
+        m = _INCLUDE_NAME.match(rest)
+        if m is None:
+            raise self._error(path, number, line,
+                              'malformed #include: expected #include "file.glsl" or #include <file.glsl>')
+        name = m["quoted"] or m["angled"]
+        candidates = ([base_dir] if m["quoted"] else []) + self.search
+        found = next((d / name for d in candidates if (d / name).is_file()), None)
+        if found is None:
+            where = ", ".join(display_path(d) for d in candidates)
+            raise self._error(path, number, line,
+                              f"cannot find include file {name!r} (searched: {where}); "
+                              "fix the name or add its folder with -I DIR")
+        real = found.resolve()
+        if real in self.stack:
+            chain = " -> ".join(display_path(p) for p in [*self.stack, real])
+            raise self._error(path, number, line, f"include cycle: {chain}; remove one of these includes")
+        if real in self.done:
+            return  # include-once
+        try:
+            text = read_source_text(found, what="include file")
+        except ProjectError as exc:
+            raise self._error(path, number, line, f"cannot include {name!r}: {exc}") from None
+        self.add(text, display_path(found), real, real.parent)
+
+
+def assemble_image_pass(
+    source: ShaderSource,
+    *,
+    glsl_version: str = "300es",
+    include_dirs: Sequence[str | os.PathLike[str]] = (),
+    common: ShaderSource | None = None,
+    channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+) -> AssembledSource:
+    """Assemble an image pass exactly as Shadertoy does, with includes expanded and a line map.
+
+    Example:
+        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
+        >>> src.fragment.splitlines()[0]
+        '#version 300 es'
+    """
+    line_map = LineMap()
+    out = [version_line(glsl_version)]
+    header = header_text(glsl_version, channel_types).splitlines()
+    header_index = line_map.add_file(HEADER_PATH, header)
+    out.append(line_map.line_directive(header_index, 1))
+    out += header
+    host_lines = _IMAGE_MAIN.splitlines()
+    host_index = line_map.add_file(HOST_MAIN_PATH, host_lines)
+
+    expander = _Expander([Path(d) for d in include_dirs], line_map)
+    for part in (common, source):
+        if part is None:
+            continue
+        real = Path(part.path).resolve() if Path(part.path).is_file() else None
+        expander.add(part.text, part.path, real, part.base_dir)
+    out += expander.out
+    out.append(line_map.line_directive(host_index, 1))
+    out += host_lines
+    return AssembledSource(
+        fragment="\n".join(out) + "\n",
+        vertex=vertex_shader(glsl_version),
+        line_map=line_map,
+        glsl_version=glsl_version,
+        main_path=source.path,
+        dependencies=tuple(expander.dependencies),
+    )

@@ -1,0 +1,48 @@
+"""GL fixtures in tiers: one session context, a per-test check that no GL error was left behind,
+and `fresh_ctx` for tests that need a context of their own. Real rendering on Mesa llvmpipe; no mocks."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+
+from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass, headless_context
+
+
+@pytest.fixture(scope="session")
+def session_ctx():
+    ctx = headless_context()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(session_ctx) -> Iterator:
+    """The session context; fails the test if it leaves a GL error behind."""
+    session_ctx.error  # reading clears a stale error flag left by an earlier test's expected failure
+    yield session_ctx
+    assert session_ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def fresh_ctx() -> Iterator:
+    ctx = headless_context()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def render_glsl(ctx):
+    """render_glsl(code, state=None, target='rgba32f', glsl_version='300es') -> (h, w, 4) array."""
+
+    def _render(code: str, state: FrameState | None = None, target: str = "rgba32f",
+                glsl_version: str = "300es", **assemble_kwargs):
+        src = assemble_image_pass(ShaderSource(code), glsl_version=glsl_version, **assemble_kwargs)
+        renderer = ImageRenderer(ctx, src)
+        try:
+            return renderer.render(state or FrameState(size=(8, 8)), target)
+        finally:
+            renderer.release()
+
+    return _render
