@@ -33,7 +33,8 @@ def headless_context() -> moderngl.Context:
     except ImportError as exc:  # pragma: no cover - a broken install
         raise ContextError(f"cannot import moderngl ({exc}): pip install moderngl") from None
     try:
-        return moderngl.create_standalone_context(backend="egl", require=330)
+        # moderngl's stubs type **settings as one dict; backend is a keyword setting.
+        return moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
     except Exception as exc:  # glcontext raises plain Exceptions with the loader's words
         detail = " ".join(str(exc).split()) or type(exc).__name__
         raise ContextError(

@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from .source import LineMap
 
-_MESA = re.compile(r"^\s*(?P<string>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*(?P<sev>error|warning|info)\s*:\s*(?P<msg>.*)$",
-                   re.IGNORECASE)
+_MESA = re.compile(r"^\s*(?P<string>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*"
+                   r"(?P<sev>error|warning|info)\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
 _NVIDIA = re.compile(r"^\s*(?P<string>\d+)\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning|fatal error)\s*"
                      r"(?P<code>[A-Z]\d+)?\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
 _ANGLE = re.compile(r"^\s*(?P<sev>ERROR|WARNING|INFO)\s*:\s*(?P<string>\d+):(?P<line>\d+)\s*:\s*(?P<msg>.*)$",

@@ -31,21 +31,30 @@ def check_output_path(path: str | os.PathLike[str], suffixes: tuple[str, ...]) -
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise OutputError(f"{path}: folder {str(parent)!r} does not exist: create it first")
-    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise OutputError(f"{path}: not writable: choose a folder you can write to")
+    # Probe by creating a file: os.access says yes to root even on read-only mounts.
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".probe", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(f"{path}: folder {str(parent)!r} is not writable ({exc.strerror or exc}): "
+                          "choose a folder you can write to") from None
+    if p.exists() and not os.access(p, os.W_OK):
+        raise OutputError(f"{path}: exists and is not writable: choose another name or fix its permissions")
     return p
 
 
 def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+    tmp = ""
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
         with os.fdopen(fd, "wb") as f:
             write(f)
         os.replace(tmp, path)
     except OSError as exc:
         raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     finally:
-        if os.path.exists(tmp):
+        if tmp and os.path.exists(tmp):
             os.unlink(tmp)
 
 

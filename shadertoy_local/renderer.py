@@ -101,6 +101,8 @@ class ImageRenderer:
         fbo.release()
 
     def _set_uniforms(self, state: FrameState) -> None:
+        import moderngl
+
         w, h = state.size
         values: dict[str, Any] = {
             "iResolution": (float(w), float(h), 1.0),
@@ -116,7 +118,7 @@ class ImageRenderer:
         }
         for name, value in values.items():
             uniform = self.program.get(name, None)  # optimised-out uniforms are simply absent
-            if uniform is None:
+            if not isinstance(uniform, moderngl.Uniform):
                 continue
             if isinstance(value, list):
                 count = max(1, getattr(uniform, "array_length", len(value)))
@@ -125,7 +127,7 @@ class ImageRenderer:
                 uniform.value = value
         for unit in range(4):
             sampler = self.program.get(f"iChannel{unit}", None)
-            if sampler is not None:
+            if isinstance(sampler, moderngl.Uniform):
                 sampler.value = unit
             self._black.use(location=unit)
 

@@ -20,7 +20,7 @@ def session_ctx():
 @pytest.fixture
 def ctx(session_ctx) -> Iterator:
     """The session context; fails the test if it leaves a GL error behind."""
-    session_ctx.error  # reading clears a stale error flag left by an earlier test's expected failure
+    _ = session_ctx.error  # reading clears a stale error flag left by an earlier test's expected failure
     yield session_ctx
     assert session_ctx.error == "GL_NO_ERROR"
 

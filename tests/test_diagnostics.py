@@ -1,0 +1,68 @@
+"""Log parsing over captured driver logs, mapping through a line map, and the printed form."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from shadertoy_local import Diagnostic
+from shadertoy_local.diagnostics import map_diagnostics, parse_log
+from shadertoy_local.source import LINE_BLOCK, LineMap
+
+LOGS = Path(__file__).parent / "logs"
+
+
+def line_map() -> LineMap:
+    lm = LineMap()
+    lm.add_file("<shadertoy header>", ["h"] * 20)
+    lm.add_file("<shadertoy main>", ["m"] * 6)
+    lm.add_file("main.glsl", ["// main", '#include "lib/a.glsl"', "float g() { return undefined_thing; }"])
+    lm.add_file("lib/a.glsl", ['#include "b.glsl"'])
+    lm.add_file("lib/b.glsl", ["// b", "float b() { float x = 1; return x; }"])
+    return lm
+
+
+def test_mesa_log_source_string_is_ignored():
+    raw = parse_log((LOGS / "mesa.txt").read_text())
+    assert [(r.source_string, r.line, r.column, r.severity) for r in raw] == [
+        (0, 5 * LINE_BLOCK + 2, 13, "error"),
+        (0, 3 * LINE_BLOCK + 3, 20, "error"),
+        (2, 3 * LINE_BLOCK + 3, 13, "error"),
+    ]
+    diags = map_diagnostics(raw, line_map())
+    assert [(d.path, d.line, d.column) for d in diags] == [
+        ("lib/b.glsl", 2, 13), ("main.glsl", 3, 20), ("main.glsl", 3, 13)]
+    assert diags[1].message == "`undefined_thing' undeclared"
+
+
+def test_nvidia_log_has_codes_and_no_columns():
+    diags = map_diagnostics(parse_log((LOGS / "nvidia.txt").read_text()), line_map())
+    assert [(d.path, d.line, d.column, d.severity) for d in diags] == [
+        ("main.glsl", 3, None, "error"), ("lib/b.glsl", 2, None, "error"), ("<shadertoy main>", 4, None, "warning")]
+    assert diags[0].message == 'C1503: undefined variable "undefined_thing"'
+
+
+def test_angle_amd_log_and_unknown_lines_kept_raw():
+    diags = map_diagnostics(parse_log((LOGS / "angle.txt").read_text()), line_map())
+    assert [(d.path, d.line, d.severity) for d in diags[:3]] == [
+        ("main.glsl", 3, "error"), ("lib/b.glsl", 2, "error"), ("main.glsl", 1, "warning")]
+    assert diags[0].message == "'undefined_thing' : undeclared identifier"
+    # The summary line has no location: shown as it is, never dropped.
+    assert diags[3].path is None and diags[3].message == "ERROR: 2 compilation errors.  No code generated."
+
+
+def test_unknown_format_and_unmappable_numbers_are_shown_raw():
+    raw = parse_log("something odd happened\n0:12(3): error: outside every block\n")
+    diags = map_diagnostics(raw, line_map())
+    assert diags[0].message == "something odd happened" and diags[0].path is None
+    assert diags[1].path is None and diags[1].message == "0:12(3): error: outside every block"
+
+
+def test_format_with_caret_under_the_column_keeping_tabs():
+    d = Diagnostic("error", "`y' undeclared", "scene.glsl", 42, 7, "\tx = y;")
+    assert d.format() == "scene.glsl:42:7: error: `y' undeclared\n    \tx = y;\n    \t     ^"
+
+
+def test_format_without_column_shows_line_without_caret():
+    d = Diagnostic("error", "C1503: undefined variable", "scene.glsl", 3, None, "float g;")
+    assert d.format() == "scene.glsl:3: error: C1503: undefined variable\n    float g;"
+    assert Diagnostic("error", "odd").format() == "error: odd"
