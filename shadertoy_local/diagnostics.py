@@ -88,7 +88,11 @@ def parse_log(log: str) -> list[RawDiagnostic]:
             continue
         m = _MESA.match(text)
         if m:
-            result.append(RawDiagnostic(_severity(m["sev"]), m["msg"].strip(), int(m["string"]),
+            severity = _severity(m["sev"])
+            prev = result[-1] if result else None
+            if prev and prev.message.endswith(":") and (prev.line, prev.column) == (int(m["line"]), int(m["col"])):
+                severity = "note"  # Mesa repeats the location for each line of a list ("candidates are:")
+            result.append(RawDiagnostic(severity, m["msg"].strip(), int(m["string"]),
                                         int(m["line"]), int(m["col"]), text))
             continue
         m = _NVIDIA.match(text)

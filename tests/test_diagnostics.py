@@ -66,3 +66,10 @@ def test_format_without_column_shows_line_without_caret():
     d = Diagnostic("error", "C1503: undefined variable", "scene.glsl", 3, None, "float g;")
     assert d.format() == "scene.glsl:3: error: C1503: undefined variable\n    float g;"
     assert Diagnostic("error", "odd").format() == "error: odd"
+
+
+def test_mesa_candidate_list_lines_become_notes():
+    log = ("0:300004(12): error: no matching function for call to `sdSphere(vec3, int)'; candidates are:\n"
+           "0:300004(12): error:    float sdSphere(vec3, float)\n"
+           "0:300005(19): warning: `d' used uninitialized\n")
+    assert [r.severity for r in parse_log(log)] == ["error", "note", "warning"]

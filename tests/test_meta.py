@@ -1,0 +1,34 @@
+"""The public namespace is small and importing the package loads no GL, EGL, glfw, Pillow or PyAV."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import shadertoy_local
+
+EXPECTED = {
+    "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "OutputError", "ProjectError",
+    "RenderError", "ShaderCompileError", "ShaderSource", "ShadertoyLocalError", "assemble_image_pass",
+    "headless_context", "render",
+}
+
+
+def test_exported_names():
+    assert set(shadertoy_local.__all__) == EXPECTED
+    for name in EXPECTED:
+        assert getattr(shadertoy_local, name).__doc__, f"{name} has no docstring"
+
+
+def test_error_tree():
+    for name in ("ContextError", "IncludeError", "OutputError", "ProjectError", "RenderError", "ShaderCompileError"):
+        assert issubclass(getattr(shadertoy_local, name), shadertoy_local.ShadertoyLocalError)
+
+
+def test_import_is_cheap():
+    code = ("import json, sys, shadertoy_local, shadertoy_local.cli; "
+            "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))")
+    loaded = set(json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                           check=True).stdout))
+    assert not loaded & {"moderngl", "glcontext", "glfw", "PIL", "av"}, loaded & {"moderngl", "glcontext", "glfw"}
