@@ -65,7 +65,10 @@ class Diagnostic:
 
 @dataclass(frozen=True)
 class RawDiagnostic:
-    """A parsed log line before mapping: the driver's own numbers."""
+    """A parsed log line before mapping: the driver's own numbers.
+
+    `collapsed_column`: the column counts in the preprocessed line (Mesa), not in the source line.
+    """
 
     severity: str
     message: str
@@ -73,6 +76,50 @@ class RawDiagnostic:
     line: int | None
     column: int | None
     text: str
+    collapsed_column: bool = False
+
+
+def source_column(lines: list[str], column: int, in_comment: bool = False) -> tuple[int, int]:
+    """Map a Mesa column back to (line offset, 1-based column) in the source.
+
+    Mesa counts columns in glcpp's output, where each run of whitespace and comments has become one space
+    (so an error in a line indented by 8 spaces reports column 2 for its first token). A comment that spans
+    lines joins them: glcpp reports code after its end on the line where it began, so `lines` is that
+    logical line (the reported line and the lines its open comment runs into). `in_comment` says whether the
+    first line starts inside a /* */ comment. Columns after a macro expansion cannot be recovered.
+    """
+    text = "\n".join(lines)
+    target, out, i, n = column - 1, 0, 0, len(text)
+    found = None
+    while i < n and found is None:
+        start = i
+        while i < n:  # one separator run: whitespace (newlines too) and comments
+            if in_comment:
+                end = text.find("*/", i)
+                i, in_comment = (n, True) if end < 0 else (end + 2, False)
+            elif text[i] in " \t\r\f\v\n":
+                i += 1
+            elif text.startswith("//", i):
+                end = text.find("\n", i)
+                i = n if end < 0 else end
+            elif text.startswith("/*", i):
+                i, in_comment = i + 2, True
+            else:
+                break
+        if i > start:
+            if out == target:
+                found = start
+                break
+            out += 1
+        if i < n:
+            if out == target:
+                found = i
+            out, i = out + 1, i + 1
+    if found is None:  # beyond the text: keep the driver's column (no caret is drawn past the line)
+        return 0, column
+    line_offset = text.count("\n", 0, found)
+    line_start = text.rfind("\n", 0, found) + 1
+    return line_offset, found - line_start + 1
 
 
 def _severity(word: str) -> str:
@@ -93,7 +140,7 @@ def parse_log(log: str) -> list[RawDiagnostic]:
             if prev and prev.message.endswith(":") and (prev.line, prev.column) == (int(m["line"]), int(m["col"])):
                 severity = "note"  # Mesa repeats the location for each line of a list ("candidates are:")
             result.append(RawDiagnostic(severity, m["msg"].strip(), int(m["string"]),
-                                        int(m["line"]), int(m["col"]), text))
+                                        int(m["line"]), int(m["col"]), text, collapsed_column=True))
             continue
         m = _NVIDIA.match(text)
         if m:
@@ -116,12 +163,20 @@ def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnos
     """Translate driver line numbers to the user's files through the line map."""
     out: list[Diagnostic] = []
     for r in raw:
-        where = line_map.lookup(r.line) if r.line is not None else None
-        if where is None:
-            # Unknown format or a number outside our scheme: show the driver's words as they are.
-            out.append(Diagnostic(r.severity, r.message if r.line is None else r.text.strip()))
+        if r.line is None:
+            out.append(Diagnostic(r.severity, r.message))
             continue
-        out.append(Diagnostic(r.severity, r.message, where.path, where.line, r.column, where.text))
+        where = line_map.lookup(r.line)
+        if where is None:
+            # A number outside our scheme: show the driver's words as they are.
+            out.append(Diagnostic(r.severity, r.text.strip()))
+            continue
+        column = r.column
+        if column is not None and r.collapsed_column:
+            offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
+            if offset:
+                where = line_map.lookup(r.line + offset) or where
+        out.append(Diagnostic(r.severity, r.message, where.path, where.line, column, where.text))
     return out
 
 

@@ -121,6 +121,7 @@ class Location:
     path: str
     line: int
     text: str
+    in_comment: bool = False  # the line starts inside a /* */ comment
 
 
 class LineMap:
@@ -132,13 +133,19 @@ class LineMap:
     def __init__(self) -> None:
         self._paths: list[str] = []
         self._lines: list[list[str]] = []
+        self._in_comment: list[list[bool]] = []
 
     def add_file(self, path: str, lines: list[str]) -> int:
         """Register a file; returns its index (its line block is index + 1)."""
         if len(lines) >= LINE_BLOCK - 1:
             raise ProjectError(f"{path}: {len(lines)} lines is too long: at most {LINE_BLOCK - 2} lines per file")
+        starts, in_block = [], False
+        for line in lines:
+            starts.append(in_block)
+            in_block = scan_comments(line, in_block)
         self._paths.append(path)
         self._lines.append(lines)
+        self._in_comment.append(starts)
         return len(self._paths) - 1
 
     def line_directive(self, index: int, line: int) -> str:
@@ -152,8 +159,18 @@ class LineMap:
         if not 0 <= index < len(self._paths):
             return None
         lines = self._lines[index]
-        text = lines[line - 1] if 1 <= line <= len(lines) else ""
-        return Location(self._paths[index], line, text)
+        if not 1 <= line <= len(lines):
+            return Location(self._paths[index], line, "")
+        return Location(self._paths[index], line, lines[line - 1], self._in_comment[index][line - 1])
+
+    def logical_line(self, loc: Location) -> list[str]:
+        """The line at `loc` plus the following lines that a /* comment open at its end runs into."""
+        index = self._paths.index(loc.path)
+        lines, starts = self._lines[index], self._in_comment[index]
+        end = loc.line
+        while end < len(lines) and starts[end]:  # starts[end] is for line end + 1
+            end += 1
+        return lines[loc.line - 1:end] or [loc.text]
 
     @property
     def paths(self) -> list[str]:
@@ -181,7 +198,7 @@ def display_path(path: Path) -> str:
     return str(path) if rel.startswith("..") else rel
 
 
-def _scan_comments(line: str, in_block: bool) -> bool:
+def scan_comments(line: str, in_block: bool) -> bool:
     """Whether a /* */ comment is still open at the end of `line`, given whether it was open at its start."""
     i = 0
     while i < len(line):
@@ -221,7 +238,7 @@ class _Expander:
         in_block = False
         for number, line in enumerate(lines, start=1):
             m = None if in_block else _INCLUDE.match(line)
-            in_block = _scan_comments(line, in_block)
+            in_block = scan_comments(line, in_block)
             if m is None:
                 self.out.append(line)
                 continue

@@ -112,3 +112,21 @@ def test_error_message_text_is_clickable(ctx, tmp_path):
     assert lines[0].startswith(f"{main}:1:11: error: ")
     assert lines[1] == "    float x = 1;" and lines[2] == "    " + " " * 10 + "^"
     assert lines[-1] == f"{main}: 1 error, shader not compiled"
+
+
+@pytest.mark.parametrize("line, token", [
+    ("        float broken = missing_name;", "missing_name"),
+    ("\t\tfloat   broken  =  missing_name;", "missing_name"),
+    ("    /* a comment */ float broken = /* x */ missing_name;", "missing_name"),
+])
+def test_columns_point_at_the_token_despite_indentation_and_comments(ctx, line, token):
+    """Mesa counts columns after collapsing whitespace and comments; the caret must still hit the token."""
+    code = "void mainImage(out vec4 c, in vec2 p) {\n" + line + "\n    c = vec4(broken);\n}\n"
+    first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
+    assert first.line == 2 and first.column == line.index(token) + 1
+
+
+def test_column_of_a_line_inside_a_multiline_comment_end(ctx):
+    code = "/* starts here\n   ends here */   float x = 1;\n" + MAIN
+    first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
+    assert first.line == 2 and first.column == code.splitlines()[1].index("1;") + 1

@@ -73,3 +73,17 @@ def test_mesa_candidate_list_lines_become_notes():
            "0:300004(12): error:    float sdSphere(vec3, float)\n"
            "0:300005(19): warning: `d' used uninitialized\n")
     assert [r.severity for r in parse_log(log)] == ["error", "note", "warning"]
+
+
+def test_source_column_undoes_glcpp_whitespace_and_comment_collapse():
+    from shadertoy_local.diagnostics import source_column
+
+    line = "        float   x =   1;"
+    assert source_column([line], 2) == (0, 9)  # ' float x = 1;' column 2 is 'f'
+    assert source_column([line], 12) == (0, 23)  # ... column 12 is '1'
+    assert source_column(["float x = 1;"], 11) == (0, 11)  # nothing to undo
+    assert source_column(["\tc = /* note */ vec4(zz);"], 11) == (0, 22)
+    assert source_column(["still comment */ x = y;"], 6, in_comment=True) == (0, 22)
+    assert source_column(["a // tail"], 2) == (0, 2)
+    # Code after a comment that spans lines is reported on the comment's first line.
+    assert source_column(["/* starts", "   ends */   float x = 1;"], 12) == (1, 24)
