@@ -32,7 +32,7 @@ case "${1:-}" in
         .venv/bin/shadertoy-local render -o demo.png
         ;;
     test)
-        .venv/bin/ruff check shadertoy_local tests examples benchmarks
+        .venv/bin/ruff check shadertoy_local tests examples benchmarks scripts
         .venv/bin/mypy
         # pytest exits 5 when it collects no tests; set -e makes that a failure too.
         .venv/bin/python -m pytest "${@:2}"

@@ -112,7 +112,6 @@ def test_glsl_version_330_accepts_implicit_conversion(tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["--size", "0x0"], "size must be at least 1x1"),
     (["--size", "640by360"], "expected WxH, e.g. 1920x1080"),
-    (["--size", "20000x10"], "larger than this GL allows"),
     (["--mouse", "1,2"], "expected 4 comma-separated numbers"),
     (["--date", "yesterday"], "expected an ISO date-time"),
     (["--date", "2024-13-01"], "bad date"),
@@ -127,6 +126,14 @@ def test_bad_options_exit_2(tmp_path, shader, args, needle):
     proc = run_cli("render", str(shader), "-o", str(tmp_path / "x.png"), *args)
     assert_clean_failure(proc, 2, needle)
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_size_above_the_gl_maximum_exit_2(tmp_path, shader, session_ctx):
+    from shadertoy_local.renderer import size_limit
+
+    too_big = f"{size_limit(session_ctx) + 1}x8"
+    proc = run_cli("render", str(shader), "-o", str(tmp_path / "x.png"), "--size", too_big)
+    assert_clean_failure(proc, 2, "larger than this GL allows")
 
 
 def test_bad_input_files_exit_2(tmp_path):

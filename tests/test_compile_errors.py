@@ -1,4 +1,5 @@
-"""Real compile errors on the CPU renderer map to the right file, line and column.
+"""Real compile errors map to the right file, line and column (the column where the driver gives one:
+Mesa does, NVIDIA and ANGLE do not).
 
 Mesa reports source-string 0 for semantic errors whatever `#line` said, so each case is tried with a
 syntax error and with a semantic error, in the main file, an included file, a nested include, after an
@@ -20,6 +21,13 @@ ERRORS = {
 }
 
 
+@pytest.fixture
+def col(ctx):
+    """col(c) is the column to expect: c on drivers that report columns (Mesa), None on the others."""
+    has_columns = "Mesa" in ctx.info["GL_VERSION"]
+    return lambda c: c if has_columns else None
+
+
 def compile_errors(ctx, source: ShaderSource, **kw) -> list:
     with pytest.raises(ShaderCompileError) as info:
         ImageRenderer(ctx, assemble_image_pass(source, **kw))
@@ -33,8 +41,9 @@ def write(path: Path, text: str) -> Path:
 
 
 @pytest.fixture(params=sorted(ERRORS))
-def bad(request):
-    return ERRORS[request.param]
+def bad(request, col):
+    code, column = ERRORS[request.param]
+    return code, col(column)
 
 
 @pytest.fixture(params=["300es", "330"])
@@ -104,7 +113,9 @@ def test_user_defined_main_is_explained(ctx):
     assert any("defines main()" in e.message for e in errs), errs
 
 
-def test_error_message_text_is_clickable(ctx, tmp_path):
+def test_error_message_text_is_clickable(ctx, col, tmp_path):
+    if col(1) is None:
+        pytest.skip("this driver reports no columns")
     main = write(tmp_path / "s.glsl", "float x = 1;\n" + MAIN)
     with pytest.raises(ShaderCompileError) as info:
         ImageRenderer(ctx, assemble_image_pass(ShaderSource.from_file(main)))
@@ -119,14 +130,18 @@ def test_error_message_text_is_clickable(ctx, tmp_path):
     ("\t\tfloat   broken  =  missing_name;", "missing_name"),
     ("    /* a comment */ float broken = /* x */ missing_name;", "missing_name"),
 ])
-def test_columns_point_at_the_token_despite_indentation_and_comments(ctx, line, token):
+def test_columns_point_at_the_token_despite_indentation_and_comments(ctx, col, line, token):
     """Mesa counts columns after collapsing whitespace and comments; the caret must still hit the token."""
+    if col(1) is None:
+        pytest.skip("this driver reports no columns")
     code = "void mainImage(out vec4 c, in vec2 p) {\n" + line + "\n    c = vec4(broken);\n}\n"
     first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
     assert first.line == 2 and first.column == line.index(token) + 1
 
 
-def test_column_of_a_line_inside_a_multiline_comment_end(ctx):
+def test_column_of_a_line_inside_a_multiline_comment_end(ctx, col):
+    if col(1) is None:
+        pytest.skip("this driver reports no columns")
     code = "/* starts here\n   ends here */   float x = 1;\n" + MAIN
     first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
     assert first.line == 2 and first.column == code.splitlines()[1].index("1;") + 1
