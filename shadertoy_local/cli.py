@@ -112,6 +112,14 @@ def _include_dir(text: str) -> Path:
     return p
 
 
+def _screenshot_dir(text: str) -> Path:
+    p = Path(text)
+    if not p.is_dir():
+        raise argparse.ArgumentTypeError(f"screenshot folder {text!r} does not exist (or is not a folder): "
+                                         "create it first")
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="shadertoy-local", description="Shadertoy-exact GLSL, locally.")
     parser.add_argument("--version", action="version", version=f"shadertoy-local {__version__}")
@@ -136,6 +144,31 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
                    help="auto: 300 es where the context supports it (as WebGL2), else 330")
     r.set_defaults(func=_cmd_render)
+
+    from .window import CONTROLS
+
+    w = sub.add_parser("run", help="open a window that shows a shader and reloads it on every save",
+                       description="Live coding: a window showing SHADER (default: the demo); every save of it or "
+                                   "of a file it includes reloads at once; errors keep the last good program.",
+                       epilog=CONTROLS, formatter_class=argparse.RawDescriptionHelpFormatter)
+    w.add_argument("shader", nargs="?", metavar="SHADER", help="a .glsl file with mainImage (default: the demo)")
+    w.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH", help="window size (default 960x540)")
+    w.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate at N frames per second")
+    w.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
+    w.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
+                   help="search DIR for #include <...> (before the bundled library); repeatable")
+    w.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
+    w.add_argument("--screenshot-dir", type=_screenshot_dir, default=Path("."), metavar="DIR",
+                   help="where Ctrl+S writes <shader>_<frame>.png (default: the current folder)")
+    w.add_argument("--reset-on-reload", action="store_true", help="set iTime and iFrame to 0 after each reload")
+    w.add_argument("--events", action="store_true",
+                   help="JSON lines on stdout (start, reloaded, error, warning, screenshot, resized, quit); "
+                        "human messages go to stderr")
+    w.add_argument("--trace-pixels", type=_frame, default=0, metavar="N",
+                   help="with --events: a 'frame' event per frame with the uniforms' host values and the RGB "
+                        "bytes of the first N pixels of the bottom row (for tests and debugging)")
+    w.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
+    w.set_defaults(func=_cmd_run)
 
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
@@ -164,6 +197,21 @@ def _cmd_render(args: argparse.Namespace) -> int:
         write_png(out, renderer.render(state, "rgba8"))
     print(f"wrote {out} ({state.size[0]}x{state.size[1]}, iTime {state.time:g}, iFrame {state.frame})")
     return EXIT_OK
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .headless import default_demo_path
+    from .textfile import read_source_text
+    from .window import LiveWindow, RunOptions
+
+    shader = Path(args.shader or default_demo_path())
+    read_source_text(shader)  # a missing or unusable file is a usage error; later breakage is live-reloaded
+    options = RunOptions(shader=shader, size=args.size, vsync=args.vsync, fps=args.fps,
+                         include_dirs=tuple(args.include_dirs), glsl_version=args.glsl_version,
+                         screenshot_dir=args.screenshot_dir, events=args.events,
+                         reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
+                         force_polling=args.poll)
+    return LiveWindow(options).run()
 
 
 def _cmd_info(args: argparse.Namespace) -> int:

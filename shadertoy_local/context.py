@@ -127,3 +127,43 @@ def describe(ctx: moderngl.Context, backend: str = "EGL (headless)") -> ContextI
         max_samples=int(info.get("GL_MAX_SAMPLES", 0)),
     )
 
+
+
+def window_context(title: str, size: tuple[int, int], *, vsync: bool = True) -> tuple[Any, moderngl.Context]:
+    """A resizable glfw window with an OpenGL 3.3 core context made current; returns (window, ctx).
+
+    The caller owns the window: glfw.terminate() ends it.
+    """
+    try:
+        import glfw
+        import moderngl
+    except ImportError as exc:  # pragma: no cover - a broken install
+        raise ContextError(f"cannot import glfw/moderngl ({exc}): pip install glfw moderngl") from None
+    errors: list[str] = []
+    glfw.set_error_callback(lambda code, text: errors.append(text.decode() if isinstance(text, bytes) else text))
+    if not glfw.init():
+        detail = "; ".join(errors) or "no reason given"
+        raise ContextError(
+            f"cannot open a window: glfw could not initialise ({detail}). A window needs a display: set DISPLAY, "
+            "or run under Xvfb (xvfb-run shadertoy-local run ...); for images without a window use "
+            "`shadertoy-local render`")
+    glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+    glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+    glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+    glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
+    glfw.window_hint(glfw.RESIZABLE, True)
+    glfw.window_hint(glfw.SCALE_TO_MONITOR, True)  # HiDPI: ask for a framebuffer in device pixels
+    window = glfw.create_window(size[0], size[1], title, None, None)
+    if not window:
+        detail = "; ".join(errors) or "no reason given"
+        glfw.terminate()
+        raise ContextError(f"cannot create an OpenGL 3.3 core window ({detail}); update the GPU driver or Mesa "
+                           "(Debian/Ubuntu: libgl1-mesa-dri)")
+    glfw.make_context_current(window)
+    glfw.swap_interval(1 if vsync else 0)
+    try:
+        ctx = moderngl.create_context(require=330)
+    except Exception as exc:
+        glfw.terminate()
+        raise ContextError(f"the window's OpenGL context is unusable: {exc}") from None
+    return window, ctx

@@ -15,6 +15,7 @@ The CLI maps ShaderCompileError and IncludeError to exit code 1, everything else
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -32,9 +33,11 @@ class ProjectError(ShadertoyLocalError):
 class IncludeError(ShadertoyLocalError):
     """An #include names a missing file, or includes form a cycle."""
 
-    def __init__(self, diagnostic: Diagnostic) -> None:
+    def __init__(self, diagnostic: Diagnostic, watch: tuple[Path, ...] = ()) -> None:
         super().__init__(diagnostic.format())
         self.diagnostic = diagnostic
+        #: files whose change could fix this: those read so far and the places a missing include was sought
+        self.watch = watch
 
 
 class ShaderCompileError(ShadertoyLocalError):

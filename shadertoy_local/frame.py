@@ -1,13 +1,16 @@
 """FrameState: everything that changes from frame to frame, passed to the renderer as a value.
 
 The renderer reads no clock, file or device: time, frame, mouse, date and size all arrive here, which is what
-makes headless renders, recordings and snapshot tests deterministic.
+makes headless renders, recordings and snapshot tests deterministic. The window's live Clock lives here too.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import math
+import time
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 Vec4 = tuple[float, float, float, float]
@@ -76,3 +79,85 @@ def idate(moment: _dt.datetime) -> Vec4:
 def idate_now() -> Vec4:
     """iDate of the current local time, as the site fills it."""
     return idate(_dt.datetime.now())
+
+
+DEFAULT_DELTA = 1.0 / 60.0
+
+
+@dataclass(frozen=True)
+class Tick:
+    """The timing of one rendered frame: iTime, iTimeDelta, iFrame, iFrameRate."""
+
+    time: float
+    delta: float
+    frame: int
+    rate: float
+
+
+class Clock:
+    """Live time for the window: wall-clock iTime that can be paused, stepped, seeked and reset.
+
+    - iTime advances by the real time between frames and is frozen while paused;
+    - iTimeDelta is that time; the first frame after start, reset or resume uses 1/60 instead;
+    - iFrameRate is the frame rate measured over about the last second (60 until there is a measurement);
+    - reset sets iTime and iFrame to 0; stepping while paused advances one frame of 1/60 s.
+    """
+
+    def __init__(self, now: Callable[[], float] = time.perf_counter) -> None:
+        self._now = now
+        self.paused = False
+        self._stamps: deque[float] = deque()
+        self.reset()
+
+    def reset(self) -> None:
+        self.time = 0.0
+        self.frame = 0
+        self.last: Tick | None = None
+        self._last_wall: float | None = None
+        self._stamps.clear()
+
+    def pause(self) -> None:
+        self.paused = True
+
+    def resume(self) -> None:
+        if self.paused:
+            self.paused = False
+            self._last_wall = None
+            self._stamps.clear()
+
+    def _rate(self, now: float) -> float:
+        self._stamps.append(now)
+        while len(self._stamps) > 2 and now - self._stamps[0] > 1.0:
+            self._stamps.popleft()
+        span = self._stamps[-1] - self._stamps[0]
+        return (len(self._stamps) - 1) / span if len(self._stamps) > 1 and span > 0 else 60.0
+
+    def _new_frame(self, delta: float, rate: float) -> Tick:
+        if self.last is not None:  # frame 0 after start or reset is at iTime 0
+            self.time += delta
+        tick = Tick(self.time, delta, self.frame, rate)
+        self.frame += 1
+        self.last = tick
+        return tick
+
+    def advance(self) -> Tick:
+        """The next frame of live playback."""
+        now = self._now()
+        delta = DEFAULT_DELTA if self._last_wall is None else max(now - self._last_wall, 0.0)
+        self._last_wall = now
+        return self._new_frame(delta, self._rate(now))
+
+    def step(self) -> Tick:
+        """One frame of 1/60 s (used while paused)."""
+        return self._new_frame(DEFAULT_DELTA, self.last.rate if self.last else 60.0)
+
+    def seek(self, seconds: float) -> None:
+        """Move iTime by `seconds` (not below 0); the next redraw shows it."""
+        self.time = max(0.0, self.time + seconds)
+
+    def redraw(self) -> Tick:
+        """The last frame again, at the current iTime (after a seek, reload or resize while paused)."""
+        if self.last is None:
+            return self.step()
+        self.last = Tick(self.time, self.last.delta, self.last.frame, self.last.rate)
+        return self.last

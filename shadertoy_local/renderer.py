@@ -144,11 +144,17 @@ class ImageRenderer:
 
     def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
         """Render and read back: uint8 (rgba8) or unclamped float32 (rgba32f), shape (h, w, 4), row 0 on top."""
-        fbo = self.draw(state, target)
+        self.draw(state, target)
+        return self.read(state.size, target)
+
+    def read(self, size: tuple[int, int], target: Target = "rgba8") -> np.ndarray:
+        """Read back the last frame drawn at `size` into `target`, row 0 on top."""
+        fbo = self._targets.get((size[0], size[1], target))
+        if fbo is None:
+            raise RenderError(f"nothing was drawn at {size[0]}x{size[1]} into {target}")
         dtype_code, np_type = _DTYPES[target]
-        w, h = state.size
         data = fbo.read(components=4, dtype=dtype_code, alignment=1)
-        return np.frombuffer(data, dtype=np_type).reshape(h, w, 4)[::-1].copy()
+        return np.frombuffer(data, dtype=np_type).reshape(size[1], size[0], 4)[::-1].copy()
 
     def release(self) -> None:
         """Free the GL objects (the context stays)."""

@@ -247,9 +247,11 @@ class _Expander:
         if real is not None:
             self.stack.pop()
 
-    def _error(self, path: str, number: int, line: str, message: str) -> IncludeError:
+    def _error(self, path: str, number: int, line: str, message: str,
+               sought: tuple[Path, ...] = ()) -> IncludeError:
         column = line.find("#") + 1 or None
-        return IncludeError(Diagnostic("error", message, path, number, column, line))
+        return IncludeError(Diagnostic("error", message, path, number, column, line),
+                            watch=(*self.dependencies, *sought))
 
     def _include(self, rest: str, path: str, number: int, line: str, base_dir: Path) -> None:
         m = _INCLUDE_NAME.match(rest)
@@ -263,7 +265,8 @@ class _Expander:
             where = ", ".join(display_path(d) for d in candidates)
             raise self._error(path, number, line,
                               f"cannot find include file {name!r} (searched: {where}); "
-                              "fix the name or add its folder with -I DIR")
+                              "fix the name or add its folder with -I DIR",
+                              sought=tuple((d / name).absolute() for d in candidates))
         real = found.resolve()
         if real in self.stack:
             chain = " -> ".join(display_path(p) for p in [*self.stack, real])
@@ -273,7 +276,7 @@ class _Expander:
         try:
             text = read_source_text(found, what="include file")
         except ProjectError as exc:
-            raise self._error(path, number, line, f"cannot include {name!r}: {exc}") from None
+            raise self._error(path, number, line, f"cannot include {name!r}: {exc}", sought=(real,)) from None
         self.add(text, display_path(found), real, real.parent)
 
 

@@ -1,0 +1,118 @@
+"""Input state as the shader sees it: iMouse by the site's November-2020 rules, and the keyboard channel.
+
+Both are plain state machines fed by events (from the window, or a script) and read once per rendered frame;
+they know nothing of glfw except the key table at the bottom, which maps GLFW key numbers to JavaScript keyCodes.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+class MouseState:
+    """iMouse: whole device pixels, origin bottom-left; only the left button counts.
+
+    - press: click = pos = cursor, the button is down, a one-frame "clicked" signal is raised;
+    - motion moves pos only while the button is down;
+    - each frame: xy = pos; z = +click.x while down else -click.x; w = +click.y on the first frame after the
+      press, else -click.y; then the signal is cleared.
+    """
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the start state, (0, 0, 0, 0)."""
+        self.pos = (0.0, 0.0)
+        self.click = (0.0, 0.0)
+        self.down = False
+        self.clicked = False
+
+    def press(self, x: float, y: float) -> None:
+        self.pos = self.click = (float(math.floor(x)), float(math.floor(y)))
+        self.down = True
+        self.clicked = True
+
+    def move(self, x: float, y: float) -> None:
+        if self.down:
+            self.pos = (float(math.floor(x)), float(math.floor(y)))
+
+    def release(self) -> None:
+        self.down = False
+
+    def peek(self) -> tuple[float, float, float, float]:
+        """The value the next frame will see, without consuming the click signal."""
+        z = self.click[0] if self.down else -self.click[0]
+        w = self.click[1] if self.clicked else -self.click[1]
+        return (self.pos[0], self.pos[1], z + 0.0, w + 0.0)  # + 0.0 turns -0.0 into 0.0
+
+    def frame_value(self) -> tuple[float, float, float, float]:
+        """iMouse for the frame being rendered; clears the one-frame click signal."""
+        value = self.peek()
+        self.clicked = False
+        return value
+
+
+class KeyboardState:
+    """The keyboard channel's three rows of 256 bytes, indexed by JavaScript keyCode.
+
+    Row 0: key is down. Row 1: pressed this frame (cleared after each rendered frame). Row 2: toggles on each
+    press. Values are 255 or 0. Auto-repeat is not a press.
+    """
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Every key up, nothing pressed or toggled."""
+        self.down = bytearray(256)
+        self.pressed = bytearray(256)
+        self.toggled = bytearray(256)
+
+    def press(self, code: int) -> None:
+        if not 0 <= code < 256 or self.down[code]:
+            return  # unknown key, or auto-repeat
+        self.down[code] = 255
+        self.pressed[code] = 255
+        self.toggled[code] ^= 255
+
+    def release(self, code: int) -> None:
+        if 0 <= code < 256:
+            self.down[code] = 0
+
+    def end_frame(self) -> None:
+        """Call after each rendered frame: 'pressed this frame' lasts one frame."""
+        self.pressed = bytearray(256)
+
+    def texture_bytes(self) -> bytes:
+        """256x3 R8 texture data, row 0 first (down, pressed, toggle)."""
+        return bytes(self.down + self.pressed + self.toggled)
+
+    def summary(self) -> dict[str, list[int]]:
+        """The keyCodes set in each row, for event streams and tests."""
+        rows = {"down": self.down, "pressed": self.pressed, "toggled": self.toggled}
+        return {name: [i for i, v in enumerate(row) if v] for name, row in rows.items()}
+
+
+def _glfw_to_keycode() -> dict[int, int]:
+    table: dict[int, int] = {}
+    table.update({k: k for k in range(65, 91)})  # GLFW_KEY_A..Z == 'A'..'Z' == keyCode
+    table.update({k: k for k in range(48, 58)})  # digits
+    table.update({290 + i: 112 + i for i in range(12)})  # F1..F12
+    table.update({320 + i: 96 + i for i in range(10)})  # keypad 0..9
+    table.update({
+        32: 32,  # space
+        39: 222, 44: 188, 45: 189, 46: 190, 47: 191, 59: 186, 61: 187,  # ' , - . / ; =
+        91: 219, 92: 220, 93: 221, 96: 192,  # [ \ ] `
+        256: 27, 257: 13, 258: 9, 259: 8, 260: 45, 261: 46,  # escape enter tab backspace insert delete
+        262: 39, 263: 37, 264: 40, 265: 38,  # right left down up
+        266: 33, 267: 34, 268: 36, 269: 35,  # page up, page down, home, end
+        280: 20, 281: 145, 282: 144, 283: 44, 284: 19,  # caps lock, scroll lock, num lock, print, pause
+        330: 110, 331: 111, 332: 106, 333: 109, 334: 107, 335: 13,  # keypad . / * - + enter
+        340: 16, 344: 16, 341: 17, 345: 17, 342: 18, 346: 18,  # shift, control, alt (left and right)
+        343: 91, 347: 92, 348: 93,  # super left/right, menu
+    })
+    return table
+
+
+GLFW_TO_KEYCODE = _glfw_to_keycode()

@@ -1,0 +1,382 @@
+"""`shadertoy-local run`: the live-coding window (glfw), one more driver of the renderer.
+
+The loop: apply a pending reload (compiled here, on the GL thread), take the next frame's time from the Clock and
+its input from MouseState/KeyboardState, draw into the renderer's RGBA8 target, copy it to the window, swap.
+While paused or iconified it waits for events instead of spinning.
+
+The tool's own keys all need Ctrl, so that shaders reading the keyboard keep every plain key (letters, arrows,
+space, escape, F-keys): Ctrl+P pause/resume, Ctrl+R reset, Ctrl+. step one frame, Ctrl+Left/Right seek -/+1 s,
+Ctrl+S screenshot, Ctrl+F fullscreen, Ctrl+Q quit. A key pressed with Ctrl that is one of these bindings does not
+reach the shader's keyboard state; every other key does.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from .errors import ShadertoyLocalError
+from .events import EventStream, diagnostics_json
+from .frame import Clock, FrameState, Tick, idate_now
+from .input import GLFW_TO_KEYCODE, KeyboardState, MouseState
+from .live import ProgramReloader, ReloadResult
+from .watch import DependencyWatcher
+
+CONTROLS = """\
+controls (Ctrl + key, so that shaders keep every plain key):
+  Ctrl+P  pause / resume        Ctrl+R  reset (iTime 0, iFrame 0)
+  Ctrl+.  step one frame        Ctrl+Left / Ctrl+Right  seek -1 s / +1 s
+  Ctrl+S  screenshot (PNG)      Ctrl+F  fullscreen on/off
+  Ctrl+Q  quit (or close the window)
+mouse: left button drives iMouse as on shadertoy.com"""
+
+ERROR_BORDER = (0.9, 0.1, 0.1)
+TITLE_INTERVAL_S = 0.5
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Settings of a live session (the `run` command's options)."""
+
+    shader: Path
+    size: tuple[int, int] = (960, 540)
+    vsync: bool = True
+    fps: float | None = None
+    include_dirs: tuple[Path, ...] = ()
+    glsl_version: str = "auto"
+    screenshot_dir: Path = Path(".")
+    events: bool = False
+    reset_on_reload: bool = False
+    trace_pixels: int = 0
+    force_polling: bool = False
+
+
+class LiveWindow:
+    """A window that shows a shader and reloads it on every save."""
+
+    def __init__(self, options: RunOptions, *, out: TextIO | None = None, err: TextIO | None = None) -> None:
+        self.options = options
+        self.err = err or sys.stderr
+        self.events = EventStream(options.events, out or sys.stdout)
+        self.clock = Clock()
+        self.mouse = MouseState()
+        self.keyboard = KeyboardState()
+        self.name = options.shader.name
+        self._reload_wanted = False
+        self._redraw = True
+        self._iconified = False
+        self._fullscreen_restore: tuple[int, int, int, int] | None = None
+        self._queries: list[Any] = []
+        self._query_index = 0
+        self._gpu_ms = 0.0
+        self._title_at = 0.0
+        self._frames_since_title = 0
+        self._repeats: dict[str, int] = {}
+        self._last_size = options.size
+
+    # ---- messages -------------------------------------------------------------------------------------------
+    def say(self, text: str) -> None:
+        print(text, file=self.err, flush=True)
+
+    def say_once(self, key: str, text: str) -> None:
+        """The first occurrence in full, later ones as one line with a count (the loop never floods)."""
+        count = self._repeats.get(key, 0) + 1
+        self._repeats[key] = count
+        if count == 1:
+            self.say(text)
+        elif count in (2, 10, 100, 1000) or count % 10000 == 0:
+            self.say(f"(the same error again, {count} times so far)")
+
+    # ---- setup ----------------------------------------------------------------------------------------------
+    def run(self) -> int:
+        import glfw
+
+        from .context import choose_glsl_version, window_context
+
+        self.window, self.ctx = window_context(f"{self.name} - shadertoy-local", self.options.size,
+                                               vsync=self.options.vsync)
+        try:
+            return self._run(glfw, choose_glsl_version(self.ctx, self.options.glsl_version))
+        finally:
+            glfw.terminate()
+
+    def _run(self, glfw: Any, glsl_version: str) -> int:
+        self.glfw = glfw
+        self.reloader = ProgramReloader(self.ctx, self.options.shader, glsl_version=glsl_version,
+                                        include_dirs=self.options.include_dirs)
+        self._queries = [self.ctx.query(time=True) for _ in range(3)]
+        self._install_callbacks()
+        previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+        self.watcher = DependencyWatcher(self._on_files_changed, force_polling=self.options.force_polling,
+                                         on_notice=self.say)
+        try:
+            fb = glfw.get_framebuffer_size(self.window)
+            self.say(f"shadertoy-local run: {self.options.shader} ({fb[0]}x{fb[1]}, GLSL {glsl_version}, "
+                     f"{self.ctx.info['GL_RENDERER']}; watching files: {self.watcher.mode})\n{CONTROLS}")
+            self.events.emit("start", file=str(self.options.shader), width=fb[0], height=fb[1],
+                             renderer=self.ctx.info["GL_RENDERER"], glsl_version=glsl_version,
+                             watcher=self.watcher.mode, window_id=self._native_id())
+            self._apply(self.reloader.load())
+            self.watcher.set_files(self.reloader.dependencies)
+            self._loop()
+        finally:
+            self.watcher.close()
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            self.reloader.release()
+        self.events.emit("quit", frames=self.clock.frame)
+        return 0
+
+    def _native_id(self) -> int | None:
+        try:
+            return int(self.glfw.get_x11_window(self.window))
+        except Exception:  # not X11 (Wayland, macOS, Windows)
+            return None
+
+    def _install_callbacks(self) -> None:
+        glfw, w = self.glfw, self.window
+        glfw.set_key_callback(w, self._on_key)
+        glfw.set_mouse_button_callback(w, self._on_mouse_button)
+        glfw.set_cursor_pos_callback(w, self._on_cursor)
+        glfw.set_framebuffer_size_callback(w, self._on_framebuffer_size)
+        glfw.set_window_iconify_callback(w, self._on_iconify)
+        glfw.set_window_refresh_callback(w, lambda _w: self._want_redraw())
+
+    # ---- callbacks (main thread, from poll/wait_events) -------------------------------------------------------
+    def _on_signal(self, signum: int, frame: Any) -> None:
+        self.glfw.set_window_should_close(self.window, True)
+
+    def _on_files_changed(self) -> None:
+        """From the watcher thread: only set a flag and wake the loop; the GL work happens on this thread."""
+        self._reload_wanted = True
+        self.glfw.post_empty_event()
+
+    def _want_redraw(self) -> None:
+        self._redraw = True
+
+    def _fb_pixels(self, x: float, y: float) -> tuple[float, float]:
+        """Window coordinates (top-left origin) to framebuffer pixels with the origin at the bottom-left."""
+        glfw = self.glfw
+        ww, wh = glfw.get_window_size(self.window)
+        fw, fh = glfw.get_framebuffer_size(self.window)
+        sx, sy = (fw / ww if ww else 1.0), (fh / wh if wh else 1.0)
+        return int(x * sx), fh - int(y * sy)
+
+    def _on_mouse_button(self, window: Any, button: int, action: int, mods: int) -> None:
+        glfw = self.glfw
+        if button != glfw.MOUSE_BUTTON_LEFT:
+            return
+        if action == glfw.PRESS:
+            self.mouse.press(*self._fb_pixels(*glfw.get_cursor_pos(window)))
+        elif action == glfw.RELEASE:
+            self.mouse.release()
+        self._want_redraw()
+
+    def _on_cursor(self, window: Any, x: float, y: float) -> None:
+        if self.mouse.down:
+            self.mouse.move(*self._fb_pixels(x, y))
+            self._want_redraw()
+
+    def _on_framebuffer_size(self, window: Any, width: int, height: int) -> None:
+        if width > 0 and height > 0:
+            self.events.emit("resized", width=width, height=height)
+            self._want_redraw()
+
+    def _on_iconify(self, window: Any, iconified: int) -> None:
+        self._iconified = bool(iconified)
+        self._want_redraw()
+
+    def _on_key(self, window: Any, key: int, scancode: int, action: int, mods: int) -> None:
+        glfw = self.glfw
+        if action == glfw.PRESS and mods & glfw.MOD_CONTROL and self._binding(key):
+            return
+        code = GLFW_TO_KEYCODE.get(key)
+        if code is None:
+            return
+        if action == glfw.PRESS:
+            self.keyboard.press(code)
+        elif action == glfw.RELEASE:
+            self.keyboard.release(code)
+        self._want_redraw()  # auto-repeat (glfw.REPEAT) changes nothing, as on the site
+
+    def _binding(self, key: int) -> bool:
+        """Run the tool's Ctrl+key binding; False when the key has none."""
+        glfw, clock = self.glfw, self.clock
+        if key == glfw.KEY_P:
+            if clock.paused:
+                clock.resume()
+                self.say("resumed")
+            else:
+                clock.pause()
+                self.say(f"paused at iTime {clock.time:.3f}, iFrame {clock.frame}")
+        elif key == glfw.KEY_R:
+            clock.reset()
+            self.say("reset: iTime 0, iFrame 0")
+        elif key == glfw.KEY_PERIOD:
+            clock.pause()
+            self._render(clock.step())
+            return True
+        elif key in (glfw.KEY_LEFT, glfw.KEY_RIGHT):
+            clock.seek(-1.0 if key == glfw.KEY_LEFT else 1.0)
+        elif key == glfw.KEY_S:
+            self._screenshot()
+        elif key == glfw.KEY_F:
+            self._toggle_fullscreen()
+        elif key == glfw.KEY_Q:
+            glfw.set_window_should_close(self.window, True)
+        else:
+            return False
+        self._want_redraw()
+        return True
+
+    # ---- actions --------------------------------------------------------------------------------------------
+    def _toggle_fullscreen(self) -> None:
+        glfw = self.glfw
+        if self._fullscreen_restore is None:
+            monitor = glfw.get_primary_monitor()
+            mode = glfw.get_video_mode(monitor) if monitor else None
+            if mode is None:
+                self.say("fullscreen: no monitor found")
+                return
+            self._fullscreen_restore = (*glfw.get_window_pos(self.window), *glfw.get_window_size(self.window))
+            glfw.set_window_monitor(self.window, monitor, 0, 0, mode.size.width, mode.size.height,
+                                    mode.refresh_rate)
+        else:
+            x, y, w, h = self._fullscreen_restore
+            self._fullscreen_restore = None
+            glfw.set_window_monitor(self.window, None, x, y, w, h, 0)
+
+    def _screenshot(self) -> None:
+        from .encode import write_png
+        from .errors import OutputError, RenderError
+
+        renderer = self.reloader.renderer
+        tick = self.clock.last
+        if renderer is None or tick is None:
+            self.say("screenshot: nothing drawn yet")
+            return
+        try:
+            image = renderer.read(self._last_size, "rgba8")  # exactly the frame on screen
+        except RenderError as exc:
+            self.say(f"screenshot: {exc}")
+            return
+        stem = f"{self.options.shader.stem}_{tick.frame:05d}"
+        path = self.options.screenshot_dir / f"{stem}.png"
+        n = 1
+        while path.exists():  # never overwrite an earlier screenshot
+            n += 1
+            path = self.options.screenshot_dir / f"{stem}-{n}.png"
+        try:
+            write_png(path, image)
+        except OutputError as exc:
+            self.say(f"screenshot failed: {exc}")
+            return
+        self.say(f"screenshot: {path}")
+        self.events.emit("screenshot", path=str(path), frame=tick.frame)
+
+    def _apply(self, result: ReloadResult) -> None:
+        """Report a reload result; swap state that depends on it."""
+        file = str(self.options.shader)
+        if result.kind == "reloaded":
+            if self.options.reset_on_reload:
+                self.clock.reset()
+            self._repeats.clear()
+            self.say(f"reloaded {file} in {result.ms:.0f} ms")
+            self.events.emit("reloaded", file=file, ms=round(result.ms, 2))
+        elif result.kind == "error":
+            self.say(result.message)
+            self.events.emit("error", file=file, diagnostics=diagnostics_json(result.diagnostics))
+        elif result.kind == "unreadable":
+            self.say(f"warning: {result.message}")
+            self.events.emit("warning", file=file, message=result.message)
+        self._want_redraw()
+
+    # ---- the loop -------------------------------------------------------------------------------------------
+    def _loop(self) -> None:
+        glfw = self.glfw
+        interval = 1.0 / self.options.fps if self.options.fps else 0.0
+        next_frame = time.perf_counter()
+        while not glfw.window_should_close(self.window):
+            if self._reload_wanted:
+                self._reload_wanted = False
+                self._apply(self.reloader.load())
+                self.watcher.set_files(self.reloader.dependencies)
+            if self._iconified or (self.clock.paused and not self._redraw):
+                glfw.wait_events_timeout(0.1)  # no busy loop; the timeout lets Ctrl-C/SIGTERM through
+                continue
+            tick = self.clock.redraw() if self.clock.paused else self.clock.advance()
+            self._redraw = False
+            try:
+                self._render(tick)
+            except ShadertoyLocalError as exc:  # e.g. a fullscreen size the GL cannot render
+                self.say_once(type(exc).__name__, f"error: {exc}")
+                glfw.wait_events_timeout(0.1)
+            if interval:
+                next_frame = max(next_frame + interval, time.perf_counter())
+                while (wait := next_frame - time.perf_counter()) > 0 and not self._reload_wanted:
+                    glfw.wait_events_timeout(wait)
+            glfw.poll_events()
+
+    def _frame_state(self, tick: Tick, size: tuple[int, int]) -> FrameState:
+        return FrameState(size=size, time=tick.time, frame=tick.frame, time_delta=tick.delta,
+                          frame_rate=tick.rate, mouse=self.mouse.frame_value(), date=idate_now())
+
+    def _render(self, tick: Tick) -> None:
+        glfw, ctx = self.glfw, self.ctx
+        size = glfw.get_framebuffer_size(self.window)
+        if size[0] <= 0 or size[1] <= 0:
+            return
+        state = self._frame_state(tick, size)
+        self._last_size = size
+        screen = ctx.screen
+        screen.use()
+        ctx.viewport = (0, 0, *size)
+        renderer = self.reloader.renderer
+        if renderer is None:
+            screen.clear(0.0, 0.0, 0.0, 1.0)
+        else:
+            query = self._queries[self._query_index % 3]
+            with query:
+                target = renderer.draw(state, "rgba8")
+            ctx.copy_framebuffer(screen, target)
+            if self._query_index >= 2:  # read the query of two frames ago: done by now, so no stall
+                self._gpu_ms = self._queries[(self._query_index - 2) % 3].elapsed / 1e6
+            self._query_index += 1
+            if self.options.trace_pixels:
+                self._trace(tick, state, target)
+        if self.reloader.failed or renderer is None:
+            self._draw_error_border(size)
+        glfw.swap_buffers(self.window)
+        self.keyboard.end_frame()
+        self._update_title()
+
+    def _trace(self, tick: Tick, state: FrameState, target: Any) -> None:
+        n = min(self.options.trace_pixels, state.size[0])
+        data = target.read(viewport=(0, 0, n, 1), components=4)
+        pixels = [list(data[i * 4:i * 4 + 3]) for i in range(n)]
+        self.events.emit("frame", frame=tick.frame, time=round(tick.time, 6), width=state.size[0],
+                         height=state.size[1], mouse=list(state.mouse), keys=self.keyboard.summary(),
+                         pixels=pixels)
+
+    def _draw_error_border(self, size: tuple[int, int]) -> None:
+        w, h = size
+        t = max(2, round(3 * (w / max(1, self.glfw.get_window_size(self.window)[0]))))
+        screen = self.ctx.screen
+        for rect in ((0, 0, w, t), (0, h - t, w, t), (0, 0, t, h), (w - t, 0, t, h)):
+            screen.clear(*ERROR_BORDER, 1.0, viewport=rect)
+
+    def _update_title(self) -> None:
+        self._frames_since_title += 1
+        now = time.perf_counter()
+        if now - self._title_at < TITLE_INTERVAL_S:
+            return
+        fps = self._frames_since_title / (now - self._title_at) if self._title_at else 0.0
+        self._title_at, self._frames_since_title = now, 0
+        marks = (" [ERROR]" if self.reloader.failed or self.reloader.renderer is None else "") + \
+            (" [paused]" if self.clock.paused else "")
+        self.glfw.set_window_title(self.window, f"{self.name}{marks} - {fps:.0f} fps, {self._gpu_ms:.2f} ms GPU "
+                                                f"- shadertoy-local")
