@@ -2,7 +2,8 @@
 
 The loop: apply a pending reload (compiled here, on the GL thread), take the next frame's time from the Clock and
 its input from MouseState/KeyboardState, draw into the renderer's RGBA8 target, copy it to the window, swap.
-While paused or iconified it waits for events instead of spinning.
+While paused or iconified it waits for events instead of spinning. While paused, input is collected but no frame
+is drawn until a step or resume (as on the site); reloads, resizes, exposes and seeks redraw the current frame.
 
 The tool's own keys all need Ctrl, so that shaders reading the keyboard keep every plain key (letters, arrows,
 space, escape, F-keys): Ctrl+P pause/resume, Ctrl+R reset, Ctrl+. step one frame, Ctrl+Left/Right seek -/+1 s,
@@ -174,12 +175,10 @@ class LiveWindow:
             self.mouse.press(*self._fb_pixels(*glfw.get_cursor_pos(window)))
         elif action == glfw.RELEASE:
             self.mouse.release()
-        self._want_redraw()
 
     def _on_cursor(self, window: Any, x: float, y: float) -> None:
         if self.mouse.down:
             self.mouse.move(*self._fb_pixels(x, y))
-            self._want_redraw()
 
     def _on_framebuffer_size(self, window: Any, width: int, height: int) -> None:
         if width > 0 and height > 0:
@@ -201,7 +200,7 @@ class LiveWindow:
             self.keyboard.press(code)
         elif action == glfw.RELEASE:
             self.keyboard.release(code)
-        self._want_redraw()  # auto-repeat (glfw.REPEAT) changes nothing, as on the site
+        # auto-repeat (glfw.REPEAT) changes nothing, as on the site
 
     def _binding(self, key: int) -> bool:
         """Run the tool's Ctrl+key binding; False when the key has none."""

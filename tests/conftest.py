@@ -46,3 +46,14 @@ def render_glsl(ctx):
             renderer.release()
 
     return _render
+
+
+@pytest.fixture(scope="session")
+def xvfb():
+    """An X display on Xvfb for window tests (its name, e.g. ':90')."""
+    from live_helpers import start_xvfb
+
+    proc, display = start_xvfb()
+    yield display
+    proc.terminate()
+    proc.wait(timeout=10)

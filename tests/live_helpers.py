@@ -1,0 +1,111 @@
+"""A `shadertoy-local run` process on Xvfb, its --events stream, and xdotool input."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+Event = dict[str, Any]
+
+
+def start_xvfb() -> tuple[subprocess.Popen, str]:
+    """Start Xvfb on a free display; the tests fail (not skip) without it: .ci/run installs it."""
+    xvfb = shutil.which("Xvfb")
+    assert xvfb, "Xvfb is missing: apt-get install xvfb (./dev.sh test does it)"
+    assert shutil.which("xdotool"), "xdotool is missing: apt-get install xdotool (./dev.sh test does it)"
+    for number in range(90, 140):
+        if Path(f"/tmp/.X11-unix/X{number}").exists() or Path(f"/tmp/.X{number}-lock").exists():
+            continue
+        proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for _ in range(100):
+            if Path(f"/tmp/.X11-unix/X{number}").exists():
+                return proc, f":{number}"
+            if proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        proc.kill()
+    raise AssertionError("could not start Xvfb on any display :90-:139")
+
+
+class LiveProcess:
+    """`shadertoy-local run --events` with its JSON events collected as they arrive."""
+
+    def __init__(self, display: str, shader: Path, *args: str, cwd: Path | None = None) -> None:
+        self.display = display
+        cmd = [sys.executable, "-m", "shadertoy_local", "run", str(shader), "--events", "--fps", "30", *args]
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                     env={**os.environ, "DISPLAY": display}, cwd=cwd)
+        self.events: list[Event] = []
+        self.stderr: list[str] = []
+        self._cond = threading.Condition()
+        threading.Thread(target=self._read, daemon=True).start()
+        threading.Thread(target=self._read_err, daemon=True).start()
+        self.start = self.wait_for(lambda e: e["event"] == "start", timeout=30)
+        self.window_id = str(self.start["window_id"])
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            with self._cond:
+                self.events.append(json.loads(line))
+                self._cond.notify_all()
+
+    def _read_err(self) -> None:
+        assert self.proc.stderr is not None
+        for line in self.proc.stderr:
+            self.stderr.append(line)
+
+    def mark(self) -> int:
+        """An index into the event list: wait_for(..., since=mark) only looks at later events."""
+        with self._cond:
+            return len(self.events)
+
+    def wait_for(self, pred: Callable[[Event], bool], timeout: float = 10.0, since: int = 0) -> Event:
+        __tracebackhide__ = True
+        deadline = time.monotonic() + timeout
+        exited_at: float | None = None
+        with self._cond:
+            while True:
+                for e in self.events[since:]:
+                    if pred(e):
+                        return e
+                now = time.monotonic()
+                if self.proc.poll() is not None:
+                    exited_at = exited_at or now
+                if now > deadline or (exited_at is not None and now - exited_at > 0.5):
+                    names = [e["event"] for e in self.events[since:]][-20:]
+                    raise AssertionError(f"event not seen in {timeout} s (exit code {self.proc.poll()}); "
+                                         f"last events: {names}; stderr: {''.join(self.stderr)[-2000:]}")
+                self._cond.wait(0.1)
+
+    def since(self, mark: int, name: str) -> list[Event]:
+        with self._cond:
+            return [e for e in self.events[mark:] if e["event"] == name]
+
+    def frame_after(self, mark: int, timeout: float = 10.0) -> Event:
+        return self.wait_for(lambda e: e["event"] == "frame", timeout, since=mark)
+
+    def xdotool(self, *args: str) -> None:
+        subprocess.run(["xdotool", *args], check=True, env={**os.environ, "DISPLAY": self.display}, timeout=30)
+
+    def focus(self) -> None:
+        self.xdotool("windowfocus", "--sync", self.window_id)
+
+    def stop(self) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        try:
+            return self.proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise

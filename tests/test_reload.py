@@ -1,0 +1,143 @@
+"""Hot reload without a window: the watcher sees every save style; the reloader compiles each content once."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from shadertoy_local.live import ProgramReloader
+from shadertoy_local.watch import DependencyWatcher
+
+GOOD = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({}); }}\n"
+
+
+class Counter:
+    def __init__(self) -> None:
+        self.count = 0
+        self.event = threading.Event()
+
+    def __call__(self) -> None:
+        self.count += 1
+        self.event.set()
+
+    def wait(self, timeout: float = 3.0) -> bool:
+        ok = self.event.wait(timeout)
+        self.event.clear()
+        return ok
+
+
+@pytest.fixture(params=["native", "polling"])
+def watched(request, tmp_path):
+    (tmp_path / "scene.glsl").write_text(GOOD.format("1.0"))
+    (tmp_path / "inc.glsl").write_text("float f;\n")
+    counter = Counter()
+    watcher = DependencyWatcher(counter, force_polling=request.param == "polling")
+    watcher.set_files([tmp_path / "scene.glsl", tmp_path / "inc.glsl"])
+    assert counter.wait(), "the first look after starting"
+    time.sleep(0.15)  # let a native watcher settle before the saves
+    counter.event.clear()
+    yield tmp_path, counter
+    watcher.close()
+
+
+def in_place(p: Path, text: str) -> None:
+    with open(p, "w") as f:
+        f.write(text)
+
+
+def rename_over(p: Path, text: str) -> None:
+    tmp = p.with_name(p.name + ".tmp~")
+    tmp.write_text(text)
+    os.replace(tmp, p)
+
+
+def delete_create(p: Path, text: str) -> None:
+    p.unlink()
+    time.sleep(0.01)
+    p.write_text(text)
+
+
+def vim_style(p: Path, text: str) -> None:
+    """vim's default: probe file '4913', rename the original to a backup, write anew, remove the backup."""
+    probe = p.parent / "4913"
+    probe.write_text("")
+    probe.unlink()
+    backup = p.with_name(p.name + "~")
+    os.replace(p, backup)
+    p.write_text(text)
+    backup.unlink()
+
+
+@pytest.mark.parametrize("save", [in_place, rename_over, delete_create, vim_style])
+def test_every_save_style_is_seen(watched, save):
+    folder, counter = watched
+    save(folder / "scene.glsl", GOOD.format("0.5"))
+    assert counter.wait(), f"{save.__name__} was missed"
+    save(folder / "inc.glsl", "float g;\n")
+    assert counter.wait(), f"{save.__name__} of an included file was missed"
+
+
+def test_other_files_in_the_folder_are_ignored(watched):
+    folder, counter = watched
+    (folder / "notes.txt").write_text("unrelated")
+    assert not counter.wait(0.4)
+
+
+def test_reloader_compiles_each_distinct_content_once(ctx, tmp_path):
+    scene = tmp_path / "scene.glsl"
+    scene.write_text(GOOD.format("1.0"))
+    r = ProgramReloader(ctx, scene, glsl_version="300es")
+    assert r.load().kind == "reloaded"
+    first = r.renderer
+    assert r.load().kind == "unchanged"  # a touch or an identical save compiles nothing
+    scene.write_text(GOOD.format("0.5"))
+    assert r.load().kind == "reloaded" and r.renderer is not first
+
+    scene.write_text("void mainImage(out vec4 c, in vec2 p) {\n  c = vec4(nope);\n}\n")
+    result = r.load()
+    assert result.kind == "error" and r.failed and r.renderer is not None  # the last good program stays
+    d = [d for d in result.diagnostics if d.severity == "error"][0]
+    assert (d.path, d.line) == (str(scene), 2)
+    assert r.load().kind == "unchanged"  # the same broken content is not compiled again
+
+    scene.unlink()
+    assert r.load().kind == "unreadable"
+    assert r.load().kind == "unchanged"  # warned once
+    scene.write_text(GOOD.format("0.25"))
+    assert r.load().kind == "reloaded" and not r.failed
+    r.release()
+
+
+def test_reloader_watches_new_and_missing_includes(ctx, tmp_path):
+    scene = tmp_path / "scene.glsl"
+    scene.write_text('#include "lib/new.glsl"\n' + GOOD.format("f()"))
+    r = ProgramReloader(ctx, scene, glsl_version="300es")
+    assert r.load().kind == "error"
+    assert (tmp_path / "lib" / "new.glsl").absolute() in r.dependencies  # where the missing include was sought
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "new.glsl").write_text("float f() { return 0.5; }\n")
+    assert r.load().kind == "reloaded"
+    assert (tmp_path / "lib" / "new.glsl").resolve() in r.dependencies
+    r.release()
+
+
+def test_watcher_notices_a_new_include_folder(tmp_path):
+    counter = Counter()
+    watcher = DependencyWatcher(counter)
+    watcher.set_files([tmp_path / "scene.glsl", tmp_path / "lib" / "new.glsl"])
+    assert counter.wait()
+    time.sleep(0.15)
+    counter.event.clear()
+    (tmp_path / "lib").mkdir()
+    assert counter.wait(), "creating the folder on the way to a watched file counts"
+    watcher.set_files([tmp_path / "scene.glsl", tmp_path / "lib" / "new.glsl"])  # the caller re-sets after a look
+    assert counter.wait()
+    time.sleep(0.15)
+    counter.event.clear()
+    (tmp_path / "lib" / "new.glsl").write_text("float f;\n")
+    assert counter.wait()
+    watcher.close()
