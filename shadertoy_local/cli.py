@@ -168,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --events: a 'frame' event per frame with the uniforms' host values and the RGB "
                         "bytes of the first N pixels of the bottom row (for tests and debugging)")
     w.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
+    w.add_argument("--quit-after", type=_frame, default=0, metavar="N", help="quit after drawing N frames")
     w.set_defaults(func=_cmd_run)
 
     i = sub.add_parser("info", help="describe the headless OpenGL context")
@@ -210,7 +211,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          include_dirs=tuple(args.include_dirs), glsl_version=args.glsl_version,
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
-                         force_polling=args.poll)
+                         force_polling=args.poll, quit_after=args.quit_after)
     return LiveWindow(options).run()
 
 

@@ -18,9 +18,12 @@ import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-DEBOUNCE_QUIET_MS = 30  # report once no event came for this long ...
-DEBOUNCE_MAX_MS = 80  # ... or this long after the first event of a burst
-POLL_INTERVAL_S = 0.05
+# A save is reported once its folder has been quiet for DEBOUNCE_QUIET_MS (an editor writes a shader in well under
+# a millisecond), and at the latest DEBOUNCE_MAX_MS after a burst began. Bursts closer than that give one report;
+# the reloader's content hash turns every report into at most one compile per distinct content.
+DEBOUNCE_QUIET_MS = 10
+DEBOUNCE_MAX_MS = 80
+POLL_INTERVAL_S = 0.02
 
 
 def _existing_folder(path: Path) -> Path:

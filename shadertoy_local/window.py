@@ -54,6 +54,7 @@ class RunOptions:
     reset_on_reload: bool = False
     trace_pixels: int = 0
     force_polling: bool = False
+    quit_after: int = 0
 
 
 class LiveWindow:
@@ -78,6 +79,7 @@ class LiveWindow:
         self._frames_since_title = 0
         self._repeats: dict[str, int] = {}
         self._last_size = options.size
+        self.frames_drawn = 0
 
     # ---- messages -------------------------------------------------------------------------------------------
     def say(self, text: str) -> None:
@@ -129,7 +131,7 @@ class LiveWindow:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             self.reloader.release()
-        self.events.emit("quit", frames=self.clock.frame)
+        self.events.emit("quit", frames=self.frames_drawn)
         return 0
 
     def _native_id(self) -> int | None:
@@ -299,7 +301,10 @@ class LiveWindow:
         glfw = self.glfw
         interval = 1.0 / self.options.fps if self.options.fps else 0.0
         next_frame = time.perf_counter()
+        quit_after = self.options.quit_after
         while not glfw.window_should_close(self.window):
+            if quit_after and self.frames_drawn >= quit_after:
+                break
             if self._reload_wanted:
                 self._reload_wanted = False
                 self._apply(self.reloader.load())
@@ -329,12 +334,14 @@ class LiveWindow:
         size = glfw.get_framebuffer_size(self.window)
         if size[0] <= 0 or size[1] <= 0:
             return
+        started = time.perf_counter()
         state = self._frame_state(tick, size)
         self._last_size = size
         screen = ctx.screen
         screen.use()
         ctx.viewport = (0, 0, *size)
         renderer = self.reloader.renderer
+        target = None
         if renderer is None:
             screen.clear(0.0, 0.0, 0.0, 1.0)
         else:
@@ -345,21 +352,22 @@ class LiveWindow:
             if self._query_index >= 2:  # read the query of two frames ago: done by now, so no stall
                 self._gpu_ms = self._queries[(self._query_index - 2) % 3].elapsed / 1e6
             self._query_index += 1
-            if self.options.trace_pixels:
-                self._trace(tick, state, target)
+        trace = self._trace(tick, state, target) if self.options.trace_pixels and renderer else None
         if self.reloader.failed or renderer is None:
             self._draw_error_border(size)
         glfw.swap_buffers(self.window)
+        if trace is not None:  # after the swap: this frame has been presented
+            self.events.emit("frame", **trace, draw_ms=round((time.perf_counter() - started) * 1e3, 3))
         self.keyboard.end_frame()
+        self.frames_drawn += 1
         self._update_title()
 
-    def _trace(self, tick: Tick, state: FrameState, target: Any) -> None:
+    def _trace(self, tick: Tick, state: FrameState, target: Any) -> dict[str, Any]:
         n = min(self.options.trace_pixels, state.size[0])
         data = target.read(viewport=(0, 0, n, 1), components=4)
-        pixels = [list(data[i * 4:i * 4 + 3]) for i in range(n)]
-        self.events.emit("frame", frame=tick.frame, time=round(tick.time, 6), width=state.size[0],
-                         height=state.size[1], mouse=list(state.mouse), keys=self.keyboard.summary(),
-                         pixels=pixels)
+        return {"frame": tick.frame, "time": round(tick.time, 6), "width": state.size[0],
+                "height": state.size[1], "mouse": list(state.mouse), "keys": self.keyboard.summary(),
+                "pixels": [list(data[i * 4:i * 4 + 3]) for i in range(n)]}
 
     def _draw_error_border(self, size: tuple[int, int]) -> None:
         w, h = size

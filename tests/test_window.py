@@ -12,8 +12,9 @@ import time
 from pathlib import Path
 
 import pytest
-from live_helpers import LiveProcess
 from PIL import Image
+
+from shadertoy_local.testing import LiveProcess
 
 PROBE = """\
 vec3 enc(float v) {{ float u = v + 32768.0; return vec3(floor(u / 256.0), mod(u, 256.0), 0.0) / 255.0; }}
@@ -47,7 +48,7 @@ def live(xvfb, tmp_path):
         shader = tmp_path / name
         if not shader.exists():
             shader.write_text(text)
-        proc = LiveProcess(xvfb, shader, "--trace-pixels", "7", *SIZE, *args, cwd=tmp_path)
+        proc = LiveProcess(xvfb, shader, "--fps", "30", "--trace-pixels", "7", *SIZE, *args, cwd=tmp_path)
         started.append(proc)
         proc.wait_for(lambda e: e["event"] == "reloaded")
         proc.wait_for(lambda e: e["event"] == "frame")

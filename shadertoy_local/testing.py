@@ -1,4 +1,5 @@
-"""A `shadertoy-local run` process on Xvfb, its --events stream, and xdotool input."""
+"""Driving live windows without a display: Xvfb, a `shadertoy-local run` process with its --events stream,
+and xdotool input. Used by this project's tests and benchmarks, and usable for a user's own window tests."""
 
 from __future__ import annotations
 
@@ -18,10 +19,12 @@ Event = dict[str, Any]
 
 
 def start_xvfb() -> tuple[subprocess.Popen, str]:
-    """Start Xvfb on a free display; the tests fail (not skip) without it: .ci/run installs it."""
+    """Start Xvfb on a free display; returns (process, display name). Raises RuntimeError when it cannot."""
     xvfb = shutil.which("Xvfb")
-    assert xvfb, "Xvfb is missing: apt-get install xvfb (./dev.sh test does it)"
-    assert shutil.which("xdotool"), "xdotool is missing: apt-get install xdotool (./dev.sh test does it)"
+    if not xvfb:
+        raise RuntimeError("Xvfb is missing: apt-get install xvfb (./dev.sh test does it)")
+    if not shutil.which("xdotool"):
+        raise RuntimeError("xdotool is missing: apt-get install xdotool (./dev.sh test does it)")
     for number in range(90, 140):
         if Path(f"/tmp/.X11-unix/X{number}").exists() or Path(f"/tmp/.X{number}-lock").exists():
             continue
@@ -34,15 +37,16 @@ def start_xvfb() -> tuple[subprocess.Popen, str]:
                 break
             time.sleep(0.05)
         proc.kill()
-    raise AssertionError("could not start Xvfb on any display :90-:139")
+    raise RuntimeError("could not start Xvfb on any display :90-:139")
 
 
 class LiveProcess:
     """`shadertoy-local run --events` with its JSON events collected as they arrive."""
 
     def __init__(self, display: str, shader: Path, *args: str, cwd: Path | None = None) -> None:
+        """Start `run SHADER --events ARGS...` on `display` and wait for its start event."""
         self.display = display
-        cmd = [sys.executable, "-m", "shadertoy_local", "run", str(shader), "--events", "--fps", "30", *args]
+        cmd = [sys.executable, "-m", "shadertoy_local", "run", str(shader), "--events", *args]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      env={**os.environ, "DISPLAY": display}, cwd=cwd)
         self.events: list[Event] = []
@@ -54,14 +58,18 @@ class LiveProcess:
         self.window_id = str(self.start["window_id"])
 
     def _read(self) -> None:
-        assert self.proc.stdout is not None
+        if self.proc.stdout is None:
+            return
         for line in self.proc.stdout:
+            event = json.loads(line)
+            event["received"] = time.monotonic()  # when this process read it (for latency benchmarks)
             with self._cond:
-                self.events.append(json.loads(line))
+                self.events.append(event)
                 self._cond.notify_all()
 
     def _read_err(self) -> None:
-        assert self.proc.stderr is not None
+        if self.proc.stderr is None:
+            return
         for line in self.proc.stderr:
             self.stderr.append(line)
 
