@@ -8,6 +8,8 @@ is about what the shader itself saw.
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -159,10 +161,37 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
                           since=mark)
     assert error["diagnostics"][0]["line"] == 3
 
+    time.sleep(0.6)  # the title is refreshed twice a second
+    title = subprocess.run(["xdotool", "getwindowname", proc.window_id], capture_output=True, text=True,
+                           env={**os.environ, "DISPLAY": proc.display}, check=True).stdout
+    assert "[ERROR]" in title
+
     mark = proc.mark()
     in_place(tmp_path / "inc.glsl", "// fixed\n")
     proc.wait_for(shows(3), since=mark)
     assert proc.proc.poll() is None
+
+
+def test_broken_at_start_then_fixed(xvfb, tmp_path):
+    shader = tmp_path / "broken.glsl"
+    shader.write_text("void mainImage(out vec4 c, in vec2 p) {\n    c = vec4(oops);\n}\n")
+    proc = LiveProcess(xvfb, shader, "--fps", "30", "--trace-pixels", "7", *SIZE, cwd=tmp_path)
+    try:
+        error = proc.wait_for(lambda e: e["event"] == "error")
+        assert error["diagnostics"][0]["line"] == 2
+        in_place(shader, probe(4))
+        proc.wait_for(shows(4))
+    finally:
+        assert proc.stop() == 0
+
+
+def test_reset_on_reload(live, tmp_path):
+    proc = live(probe(1), "--reset-on-reload")
+    proc.wait_for(lambda e: e["event"] == "frame" and e["frame"] > 20)
+    mark = proc.mark()
+    in_place(tmp_path / "probe.glsl", probe(2))
+    first_new = proc.wait_for(shows(2), since=mark)
+    assert first_new["frame"] == 0 and first_new["time"] == 0.0
 
 
 def test_deleted_file_keeps_drawing_and_resumes(live, tmp_path):
@@ -231,6 +260,10 @@ def test_keyboard_rows_and_tool_bindings(live):
     assert stepped["frame"] == last + 1 and 80 not in stepped["keys"]["toggled"]
     time.sleep(0.3)
     assert len(proc.since(mark, "frame")) == 1
+    mark = proc.mark()
+    proc.xdotool("key", "ctrl+Right")  # seek +1 s: the same frame again, one second later
+    seeked = proc.frame_after(mark)
+    assert seeked["frame"] == stepped["frame"] and seeked["time"] == pytest.approx(stepped["time"] + 1.0)
     proc.xdotool("key", "ctrl+p")
     proc.wait_for(lambda e: e["event"] == "frame" and e["frame"] > last + 3, since=mark)
 
@@ -261,18 +294,12 @@ def test_screenshot_and_quit_key(live, tmp_path):
 
 
 def test_missing_shader_is_a_usage_error(xvfb, tmp_path):
-    import subprocess
-    import sys
-
     result = subprocess.run([sys.executable, "-m", "shadertoy_local", "run", str(tmp_path / "nope.glsl")],
                             capture_output=True, text=True, env={**os.environ, "DISPLAY": xvfb}, timeout=60)
     assert result.returncode == 2 and "no such file" in result.stderr and "Traceback" not in result.stderr
 
 
 def test_no_display_is_one_clear_message(tmp_path):
-    import subprocess
-    import sys
-
     (tmp_path / "s.glsl").write_text(probe(0))
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     result = subprocess.run([sys.executable, "-m", "shadertoy_local", "run", str(tmp_path / "s.glsl")],
