@@ -2,8 +2,8 @@
 
     python benchmarks/render_demo.py [--sizes 640x360,320x180] [--frames 30] [--json]
 
-Prints the GL renderer string next to every figure. Set MESA_SHADER_CACHE_DISABLE=true for cold compiles on
-Mesa (the script sets it itself unless it is already set). Runs unchanged on the CPU renderer and on a GPU.
+Prints the GL renderer string next to every figure. Compiles are cold: the script disables Mesa's and NVIDIA's
+disk caches (unless set otherwise) and gives each size its own source text. Runs unchanged on CPU and GPU.
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ import json
 import os
 import statistics
 import time
+from pathlib import Path
 
 os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
+os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")  # NVIDIA's on-disk cache
 
 import shadertoy_local as st  # noqa: E402
 from shadertoy_local.cli import parse_size  # noqa: E402
@@ -27,7 +29,8 @@ def percentile(values: list[float], q: float) -> float:
 
 
 def bench_size(ctx, size: tuple[int, int], frames: int) -> dict:
-    source = st.assemble_image_pass(st.ShaderSource.from_file(default_demo_path()))
+    text = Path(default_demo_path()).read_text() + f"\n// {size[0]}x{size[1]}\n"  # new text: no in-memory cache hit
+    source = st.assemble_image_pass(st.ShaderSource(text, "default.glsl", Path(default_demo_path()).parent))
     t0 = time.perf_counter()
     renderer = st.ImageRenderer(ctx, source)
     compile_ms = (time.perf_counter() - t0) * 1e3

@@ -172,12 +172,22 @@ def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnos
             out.append(Diagnostic(r.severity, r.text.strip()))
             continue
         column = r.column
+        message = _INLINE_LOCATION.sub(lambda m: _inline(m, line_map), r.message)
         if column is not None and r.collapsed_column:
             offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
             if offset:
                 where = line_map.lookup(r.line + offset) or where
-        out.append(Diagnostic(r.severity, r.message, where.path, where.line, column, where.text))
+        out.append(Diagnostic(r.severity, message, where.path, where.line, column, where.text))
     return out
+
+
+# NVIDIA refers to other places inside its messages: 'already defined at 2(300001)'.
+_INLINE_LOCATION = re.compile(r"\b\d+\((\d+)\)")
+
+
+def _inline(m: re.Match[str], line_map: LineMap) -> str:
+    where = line_map.lookup(int(m[1]))
+    return f"{where.path}:{where.line}" if where else m[0]
 
 
 def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: str,
@@ -189,8 +199,8 @@ def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: s
         return diags
     others = [d for d in diags if d.path != host]
     text = " ".join(d.message for d in in_host).lower()
-    if "main" in text and ("redefin" in text or "redeclar" in text or "multiple" in text) \
-            and "mainimage" not in text:
+    # Mesa: "function `main' redefinition"; NVIDIA: 'function "main" is already defined at ...'
+    if re.search(r"\bmain\b", text) and re.search(r"redefin|redeclar|already defined|multiple", text):
         msg = (f"this file defines main(): a Shadertoy pass defines {entry_point} instead "
                "(the host supplies main)")
     else:

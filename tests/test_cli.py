@@ -75,11 +75,12 @@ def test_render_passes_mouse_date_time_and_fps(tmp_path):
     np.testing.assert_allclose(px[2, :3], [3600.5, 2.5, 20.0], rtol=1e-6)
 
 
-def test_compile_error_exit_1_with_located_diagnostic(tmp_path):
+def test_compile_error_exit_1_with_located_diagnostic(tmp_path, session_ctx):
     bad = tmp_path / "bad.glsl"
     bad.write_text("// comment\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(undefined_name); }\n")
     proc = run_cli("render", str(bad), "-o", str(tmp_path / "x.png"))
-    assert_clean_failure(proc, 1, f"{bad}:2:", "undefined_name", "^")
+    caret = ["^"] if "Mesa" in session_ctx.info["GL_VERSION"] else []  # only Mesa reports columns
+    assert_clean_failure(proc, 1, f"{bad}:2", "undefined_name", "void mainImage(out vec4 c", *caret)
     assert not (tmp_path / "x.png").exists()
 
 

@@ -22,7 +22,7 @@ def line_map() -> LineMap:
 
 
 def test_mesa_log_source_string_is_ignored():
-    raw = parse_log((LOGS / "mesa.txt").read_text())
+    raw = parse_log(read_log("mesa.txt"))
     assert [(r.source_string, r.line, r.column, r.severity) for r in raw] == [
         (0, 5 * LINE_BLOCK + 2, 13, "error"),
         (0, 3 * LINE_BLOCK + 3, 20, "error"),
@@ -34,15 +34,28 @@ def test_mesa_log_source_string_is_ignored():
     assert diags[1].message == "`undefined_thing' undeclared"
 
 
+def read_log(name: str) -> str:
+    """A captured log without its provenance comment."""
+    return "".join(line for line in (LOGS / name).read_text().splitlines(True) if not line.startswith("# "))
+
+
 def test_nvidia_log_has_codes_and_no_columns():
-    diags = map_diagnostics(parse_log((LOGS / "nvidia.txt").read_text()), line_map())
+    # The files as scripts/capture_driver_logs.py compiled them on the NVIDIA machine.
+    lm = LineMap()
+    lm.add_file("<shadertoy header>", ["h"] * 20)
+    lm.add_file("<shadertoy main>", ["m"] * 6)
+    lm.add_file("main.glsl", ['#include "inc.glsl"', "", "float y = nope;", "void mainImage(...)"])
+    lm.add_file("inc.glsl", ["// inc", "float inc_broken = 2;"])
+    diags = map_diagnostics(parse_log(read_log("nvidia.txt")), lm)
     assert [(d.path, d.line, d.column, d.severity) for d in diags] == [
-        ("main.glsl", 3, None, "error"), ("lib/b.glsl", 2, None, "error"), ("<shadertoy main>", 4, None, "warning")]
-    assert diags[0].message == 'C1503: undefined variable "undefined_thing"'
+        ("inc.glsl", 2, None, "error"), ("main.glsl", 3, None, "error"), ("<shadertoy main>", 2, None, "error")]
+    assert diags[1].message == 'C1503: undefined variable "nope"'
+    # Locations inside a message are mapped too.
+    assert diags[2].message == 'C1013: function "main" is already defined at main.glsl:1'
 
 
 def test_angle_amd_log_and_unknown_lines_kept_raw():
-    diags = map_diagnostics(parse_log((LOGS / "angle.txt").read_text()), line_map())
+    diags = map_diagnostics(parse_log(read_log("angle.txt")), line_map())
     assert [(d.path, d.line, d.severity) for d in diags[:3]] == [
         ("main.glsl", 3, "error"), ("lib/b.glsl", 2, "error"), ("main.glsl", 1, "warning")]
     assert diags[0].message == "'undefined_thing' : undeclared identifier"

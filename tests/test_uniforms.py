@@ -80,7 +80,8 @@ def test_untouched_output_is_opaque_black(render_glsl):
 
 
 def test_rgba8_stores_values_without_srgb_encoding(render_glsl):
-    img = render_glsl("void mainImage(out vec4 o, in vec2 fc) { o = vec4(0.5, 0.25, 1.5, 0.0); }",
+    # n/255 is stored as n on every driver (0.5 itself is a rounding tie: Mesa stores 128, NVIDIA 127).
+    img = render_glsl("void mainImage(out vec4 o, in vec2 fc) { o = vec4(128.0, 64.0, 510.0, 0.0) / 255.0; }",
                       FrameState(size=(1, 1)), target="rgba8")
     assert img[0, 0].tolist() == [128, 64, 255, 255]
 
