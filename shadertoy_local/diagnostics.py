@@ -191,7 +191,8 @@ def _inline(m: re.Match[str], line_map: LineMap) -> str:
 
 
 def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: str,
-                        entry_point: str = "void mainImage(out vec4 fragColor, in vec2 fragCoord)") -> list[Diagnostic]:
+                        entry_point: str = "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+                        pass_kind: str = "image") -> list[Diagnostic]:
     """Replace errors inside the host's generated main() with one plain message about the entry point."""
     host = line_map.host_main_path
     in_host = [d for d in diags if d.path == host]
@@ -204,7 +205,7 @@ def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: s
         msg = (f"this file defines main(): a Shadertoy pass defines {entry_point} instead "
                "(the host supplies main)")
     else:
-        msg = (f"no function {entry_point} found: a Shadertoy image pass must define it "
+        msg = (f"no function {entry_point} found: a Shadertoy {pass_kind} pass must define it "
                "(check its name and parameter types)")
     return others + [Diagnostic("error", msg, main_path)]
 

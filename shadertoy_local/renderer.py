@@ -13,7 +13,7 @@ import numpy as np
 from .diagnostics import explain_host_errors, map_diagnostics, parse_log
 from .errors import RenderError, ShaderCompileError
 from .frame import FrameState
-from .source import AssembledSource
+from .source import ENTRY_POINTS, AssembledSource
 
 if TYPE_CHECKING:
     import moderngl
@@ -36,7 +36,8 @@ def compile_program(ctx: moderngl.Context, source: AssembledSource) -> moderngl.
             raise ShaderCompileError(f"internal vertex shader failed to compile on this driver:\n{log}",
                                      [], log) from None
         diags = map_diagnostics(parse_log(log), source.line_map)
-        diags = explain_host_errors(diags, source.line_map, source.main_path)
+        diags = explain_host_errors(diags, source.line_map, source.main_path, ENTRY_POINTS[source.kind],
+                                    source.kind)
         errors = sum(d.severity == "error" for d in diags)
         summary = f"{source.main_path}: {errors} error{'s' if errors != 1 else ''}, shader not compiled"
         text = "\n".join(d.format() for d in diags) + "\n" + summary

@@ -52,13 +52,62 @@ uniform int iFrame;
 uniform float iTimeDelta;
 uniform float iFrameRate;"""
 
-_IMAGE_MAIN = """\
+# The sound pass has its own, shorter header: no iTime, iResolution, iMouse or iFrame.
+_SOUND_UNIFORMS = """\
+uniform float iChannelTime[4];
+uniform float iBlockOffset;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform vec3 iChannelResolution[4];"""
+
+# Host main() of each pass kind; it follows the user's code. Names with the shadertoy_ prefix are the host's.
+HOST_MAINS = {
+    "image": """\
 out vec4 shadertoy_FragColor;
 void main() {
     vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
     mainImage(color, gl_FragCoord.xy);
     shadertoy_FragColor = vec4(color.rgb, 1.0);
-}"""
+}""",
+    "buffer": """\
+out vec4 shadertoy_FragColor;
+void main() {
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+    mainImage(color, gl_FragCoord.xy);
+    shadertoy_FragColor = color;
+}""",
+    # Corners of the face being drawn: top-left, top-right, bottom-right, bottom-left in the player's order;
+    # the player's top-left is the face's first texel, which is fragCoord (0, 0) of the face's framebuffer.
+    "cubemap": """\
+uniform vec3 shadertoy_FaceCorners[4];
+out vec4 shadertoy_FragColor;
+void main() {
+    vec2 uv = gl_FragCoord.xy / iResolution.xy;
+    vec3 first = mix(shadertoy_FaceCorners[0], shadertoy_FaceCorners[1], uv.x);
+    vec3 last = mix(shadertoy_FaceCorners[3], shadertoy_FaceCorners[2], uv.x);
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+    mainCubemap(color, gl_FragCoord.xy, vec3(0.0), mix(first, last, uv.y));
+    shadertoy_FragColor = color;
+}""",
+    # One sample per pixel, row by row: sample = offset + y * width + x.
+    "sound": """\
+uniform int shadertoy_SampleOffset;
+uniform int shadertoy_RowLength;
+out vec4 shadertoy_FragColor;
+void main() {
+    int samp = shadertoy_SampleOffset + int(gl_FragCoord.y) * shadertoy_RowLength + int(gl_FragCoord.x);
+    vec2 value = mainSound(samp, float(samp) / iSampleRate);
+    shadertoy_FragColor = vec4(value, 0.0, 1.0);
+}""",
+}
+
+ENTRY_POINTS = {
+    "image": "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+    "buffer": "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+    "cubemap": "void mainCubemap(out vec4 fragColor, in vec2 fragCoord, in vec3 rayOri, in vec3 rayDir)",
+    "sound": "vec2 mainSound(in int samp, float time)",
+}
+PASS_KINDS = tuple(HOST_MAINS)
 
 VERTEX_SHADER_BODY = """\
 void main() {
@@ -87,14 +136,20 @@ def vertex_shader(glsl_version: str) -> str:
     return version_line(glsl_version) + "\n" + VERTEX_SHADER_BODY + "\n"
 
 
-def header_text(glsl_version: str, channel_types: Sequence[str] = ("2D", "2D", "2D", "2D")) -> str:
+SAMPLER_TYPES = ("2D", "Cube", "3D")
+
+
+def header_text(glsl_version: str, channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+                kind: str = "image") -> str:
     """Everything after `#version` and before Common: precision, uniforms, defines."""
     lines = []
     if glsl_version == "300es":
         lines += ["precision highp float;", "precision highp int;", "precision mediump sampler3D;"]
-    lines.append(_UNIFORMS)
-    for i, kind in enumerate(channel_types):
-        lines.append(f"uniform sampler{kind} iChannel{i};")
+    lines.append(_SOUND_UNIFORMS if kind == "sound" else _UNIFORMS)
+    for i, sampler in enumerate(channel_types):
+        if sampler not in SAMPLER_TYPES:
+            raise ValueError(f"channel {i}: unknown sampler type {sampler!r}: expected one of {SAMPLER_TYPES}")
+        lines.append(f"uniform sampler{sampler} iChannel{i};")
     lines += ["#define HW_PERFORMANCE 1", "#define iGlobalTime iTime"]
     return "\n".join(lines)
 
@@ -187,6 +242,7 @@ class AssembledSource:
     glsl_version: str
     main_path: str
     dependencies: tuple[Path, ...]
+    kind: str = "image"
 
 
 def display_path(path: Path) -> str:
@@ -280,7 +336,8 @@ class _Expander:
         self.add(text, display_path(found), real, real.parent)
 
 
-def assemble_image_pass(
+def assemble_pass(
+    kind: str,
     source: ShaderSource,
     *,
     glsl_version: str = "300es",
@@ -288,20 +345,16 @@ def assemble_image_pass(
     common: ShaderSource | None = None,
     channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
 ) -> AssembledSource:
-    """Assemble an image pass exactly as Shadertoy does, with includes expanded and a line map.
-
-    Example:
-        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
-        >>> src.fragment.splitlines()[0]
-        '#version 300 es'
-    """
+    """Assemble a pass ('image', 'buffer', 'cubemap' or 'sound') as Shadertoy does, with a line map."""
+    if kind not in HOST_MAINS:
+        raise ValueError(f"unknown pass kind {kind!r}: expected one of {', '.join(HOST_MAINS)}")
     line_map = LineMap()
     out = [version_line(glsl_version)]
-    header = header_text(glsl_version, channel_types).splitlines()
+    header = header_text(glsl_version, channel_types, kind).splitlines()
     header_index = line_map.add_file(HEADER_PATH, header)
     out.append(line_map.line_directive(header_index, 1))
     out += header
-    host_lines = _IMAGE_MAIN.splitlines()
+    host_lines = HOST_MAINS[kind].splitlines()
     host_index = line_map.add_file(HOST_MAIN_PATH, host_lines)
 
     expander = _Expander([Path(d) for d in include_dirs], line_map)
@@ -320,4 +373,24 @@ def assemble_image_pass(
         glsl_version=glsl_version,
         main_path=source.path,
         dependencies=tuple(expander.dependencies),
+        kind=kind,
     )
+
+
+def assemble_image_pass(
+    source: ShaderSource,
+    *,
+    glsl_version: str = "300es",
+    include_dirs: Sequence[str | os.PathLike[str]] = (),
+    common: ShaderSource | None = None,
+    channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+) -> AssembledSource:
+    """Assemble an image pass exactly as Shadertoy does, with includes expanded and a line map.
+
+    Example:
+        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
+        >>> src.fragment.splitlines()[0]
+        '#version 300 es'
+    """
+    return assemble_pass("image", source, glsl_version=glsl_version, include_dirs=include_dirs, common=common,
+                         channel_types=channel_types)
