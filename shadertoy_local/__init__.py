@@ -22,6 +22,9 @@ from .errors import (
 )
 from .frame import FrameState
 from .headless import render
+from .loaders import load_project
+from .multipass import ProjectRenderer
+from .project import Input, Pass, Project, Sampler
 from .renderer import ImageRenderer
 from .source import ShaderSource, assemble_image_pass
 
@@ -31,14 +34,20 @@ __all__ = [
     "FrameState",
     "ImageRenderer",
     "IncludeError",
+    "Input",
     "OutputError",
+    "Pass",
+    "Project",
     "ProjectError",
+    "ProjectRenderer",
     "RenderError",
+    "Sampler",
     "ShaderCompileError",
     "ShaderSource",
     "ShadertoyLocalError",
     "assemble_image_pass",
     "headless_context",
+    "load_project",
     "render",
 ]
 

@@ -10,12 +10,16 @@ import datetime as dt
 import math
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 from . import __version__
 from .errors import IncludeError, ShaderCompileError, ShadertoyLocalError
+
+if TYPE_CHECKING:
+    from .input import KeyTimeline
+    from .renderer import Target
 
 EXIT_OK, EXIT_COMPILE, EXIT_USAGE = 0, 1, 2
 
@@ -105,19 +109,37 @@ def _frame(text: str) -> int:
     return int(text)
 
 
-def _include_dir(text: str) -> Path:
-    p = Path(text)
-    if not p.is_dir():
-        raise argparse.ArgumentTypeError(f"include folder {text!r} does not exist (or is not a folder)")
-    return p
+def _folder(what: str) -> Callable[[str], Path]:
+    """An argparse type for an existing folder, with an error naming what the folder is for."""
+
+    def check(text: str) -> Path:
+        p = Path(text)
+        if not p.is_dir():
+            raise argparse.ArgumentTypeError(f"{what} folder {text!r} does not exist (or is not a folder)")
+        return p
+
+    return check
 
 
-def _screenshot_dir(text: str) -> Path:
-    p = Path(text)
-    if not p.is_dir():
-        raise argparse.ArgumentTypeError(f"screenshot folder {text!r} does not exist (or is not a folder): "
-                                         "create it first")
-    return p
+_include_dir = _folder("include")
+_screenshot_dir = _folder("screenshot")
+
+
+def _keys(text: str) -> KeyTimeline:
+    from .input import KeyTimeline
+
+    try:
+        return KeyTimeline.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _media_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
+                        help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
+                             "(default: the JSON file's folder)")
+    parser.add_argument("--missing-media", choices=("error", "black"), default="error",
+                        help="black: render missing media as black with a warning instead of failing")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -126,9 +148,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
-    r = sub.add_parser("render", help="render one frame of a shader to PNG (or .npy floats), headless",
-                       description="Render one frame headless through EGL. With no SHADER: the bundled demo.")
-    r.add_argument("shader", nargs="?", metavar="SHADER", help="a .glsl file with mainImage (default: the demo)")
+    project_help = ("a .glsl file with mainImage, a Shadertoy .json export, a shadertoy.toml manifest or a folder "
+                    "holding one (default: the bundled demo)")
+    r = sub.add_parser("render", help="render one frame of a shader or project to PNG (or .npy floats), headless",
+                       description="Render one frame headless through EGL. With no PROJECT: the bundled demo. "
+                                   "Programs with buffers run frames 0..N first, as on the site.")
+    r.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
     r.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="OUT.png (8-bit, what the site shows) or OUT.npy (float32 RGBA, unclamped)")
     r.add_argument("--size", type=parse_size, default=(640, 360), metavar="WxH", help="default 640x360")
@@ -143,7 +168,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
                    help="auto: 300 es where the context supports it (as WebGL2), else 330")
+    r.add_argument("--keys", type=_keys, metavar="TIMELINE",
+                   help="scripted keyboard for the keyboard channel: KEY@FRAME or KEY@FIRST-LAST, comma-separated "
+                        "(e.g. A@2-5,SPACE@3)")
+    _media_options(r)
     r.set_defaults(func=_cmd_render)
+
+    s = sub.add_parser("sound", help="render a project's Sound pass (mainSound) to a WAV file",
+                       description="Render mainSound offline at 44100 Hz, stereo, into a 16-bit WAV file.")
+    s.add_argument("shader", metavar="PROJECT",
+                   help="a .glsl file with mainSound (the Sound pass), a Shadertoy .json or a manifest")
+    s.add_argument("-o", "--output", required=True, metavar="OUT.wav")
+    s.add_argument("--duration", type=_positive_float, default=180.0, metavar="S",
+                   help="seconds of sound (default 180, as the site)")
+    s.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
+    s.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
+    _media_options(s)
+    s.set_defaults(func=_cmd_sound)
 
     from .window import CONTROLS
 
@@ -151,7 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Live coding: a window showing SHADER (default: the demo); every save of it or "
                                    "of a file it includes reloads at once; errors keep the last good program.",
                        epilog=CONTROLS, formatter_class=argparse.RawDescriptionHelpFormatter)
-    w.add_argument("shader", nargs="?", metavar="SHADER", help="a .glsl file with mainImage (default: the demo)")
+    w.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
     w.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH", help="window size (default 960x540)")
     w.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate at N frames per second")
     w.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
@@ -169,6 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "bytes of the first N pixels of the bottom row (for tests and debugging)")
     w.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
     w.add_argument("--quit-after", type=_frame, default=0, metavar="N", help="quit after drawing N frames")
+    _media_options(w)
     w.set_defaults(func=_cmd_run)
 
     i = sub.add_parser("info", help="describe the headless OpenGL context")
@@ -179,39 +221,59 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_render(args: argparse.Namespace) -> int:
     from .context import choose_glsl_version, headless_context
     from .encode import ARRAY_SUFFIXES, IMAGE_SUFFIXES, check_output_path, write_npy, write_png
-    from .frame import FrameState, idate_now
-    from .headless import default_demo_path
-    from .renderer import ImageRenderer
-    from .source import ShaderSource, assemble_image_pass
+    from .frame import idate_now
+    from .headless import default_demo_path, run_to_frame
+    from .loaders import load_project
+    from .multipass import ProjectRenderer
 
     out = check_output_path(args.output, IMAGE_SUFFIXES + ARRAY_SUFFIXES)
-    source = ShaderSource.from_file(args.shader or default_demo_path())
-    state = FrameState.offline(size=args.size, frame=args.frame, fps=args.fps, time=args.time,
-                               mouse=args.mouse, date=args.date or idate_now())
+    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
+                           missing_media=args.missing_media)
+    for warning in project.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     ctx = headless_context()
-    version = choose_glsl_version(ctx, args.glsl_version)
-    renderer = ImageRenderer(ctx, assemble_image_pass(source, glsl_version=version,
-                                                      include_dirs=args.include_dirs))
-    if out.suffix.lower() in ARRAY_SUFFIXES:
-        write_npy(out, renderer.render(state, "rgba32f"))
-    else:
-        write_png(out, renderer.render(state, "rgba8"))
+    renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
+                               include_dirs=args.include_dirs)
+    target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
+    state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
+                         mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
+    image = renderer.read(state.size, target)
+    (write_npy if target == "rgba32f" else write_png)(out, image)
     print(f"wrote {out} ({state.size[0]}x{state.size[1]}, iTime {state.time:g}, iFrame {state.frame})")
+    return EXIT_OK
+
+
+def _cmd_sound(args: argparse.Namespace) -> int:
+    from .context import choose_glsl_version, headless_context
+    from .loaders import load_project
+    from .sound import check_wav_path, render_sound, sound_file_project, write_wav
+
+    path = Path(args.shader)
+    project = (sound_file_project(path) if path.suffix.lower() == ".glsl"  # a lone .glsl file is the Sound pass
+               else load_project(path, assets=args.assets, missing_media=args.missing_media))
+    out = check_wav_path(args.output)  # before the work, not after it
+    ctx = headless_context()
+    samples = render_sound(ctx, project, duration=args.duration,
+                           glsl_version=choose_glsl_version(ctx, args.glsl_version), include_dirs=args.include_dirs)
+    write_wav(out, samples)
+    print(f"wrote {out} ({len(samples)} samples, {args.duration:g} s at 44100 Hz, stereo)")
     return EXIT_OK
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from .headless import default_demo_path
-    from .textfile import read_source_text
+    from .loaders import load_project
     from .window import LiveWindow, RunOptions
 
     shader = Path(args.shader or default_demo_path())
-    read_source_text(shader)  # a missing or unusable file is a usage error; later breakage is live-reloaded
+    # A missing or unusable project is a usage error now; later breakage (even compile errors) is live-reloaded.
+    load_project(shader, assets=args.assets, missing_media=args.missing_media)
     options = RunOptions(shader=shader, size=args.size, vsync=args.vsync, fps=args.fps,
                          include_dirs=tuple(args.include_dirs), glsl_version=args.glsl_version,
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
-                         force_polling=args.poll, quit_after=args.quit_after)
+                         force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
+                         missing_media=args.missing_media)
     return LiveWindow(options).run()
 
 

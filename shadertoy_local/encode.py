@@ -50,7 +50,8 @@ def _umask() -> int:
     return mask
 
 
-def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    """Write through a temporary file in the same folder, renamed into place; OutputError on failure."""
     tmp = ""
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
@@ -72,12 +73,12 @@ def write_png(path: str | os.PathLike[str], rgba: np.ndarray) -> Path:
 
     p = check_output_path(path, IMAGE_SUFFIXES)
     image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB")
-    _atomic_write(p, lambda f: image.save(f, format="PNG"))
+    atomic_write(p, lambda f: image.save(f, format="PNG"))
     return p
 
 
 def write_npy(path: str | os.PathLike[str], array: np.ndarray) -> Path:
     """Write a float32 (h, w, 4) array as .npy, unclamped."""
     p = check_output_path(path, ARRAY_SUFFIXES)
-    _atomic_write(p, lambda f: np.save(f, np.asarray(array, dtype=np.float32)))
+    atomic_write(p, lambda f: np.save(f, np.asarray(array, dtype=np.float32)))
     return p

@@ -1,17 +1,21 @@
-"""Headless rendering in one call: load, assemble, compile, draw, read back."""
+"""Headless rendering: load a project, run its frames in order, read the image back."""
 
 from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .context import choose_glsl_version, headless_context
-from .frame import FrameState
-from .renderer import ImageRenderer, Target
-from .source import ShaderSource, assemble_image_pass, bundled_shader_dir
+from .frame import FrameState, Vec4
+from .input import KeyTimeline
+from .multipass import ProjectRenderer
+from .project import Pass, Project
+from .renderer import Target
+from .source import ShaderSource, bundled_shader_dir
 
 if TYPE_CHECKING:
     import moderngl
@@ -22,18 +26,49 @@ def default_demo_path() -> str:
     return str(bundled_shader_dir() / "demo" / "default.glsl")
 
 
-def as_source(shader: str | os.PathLike[str] | ShaderSource) -> ShaderSource:
-    """A path becomes the file's source; a string holding GLSL code (it has a newline or a brace) is code."""
-    if isinstance(shader, ShaderSource):
+def as_project(shader: str | os.PathLike[str] | ShaderSource | Project, *, assets: Path | None = None,
+               missing_media: str = "error") -> Project:
+    """A project from a project, a ShaderSource, GLSL code (text with a newline or a brace) or a path of any
+    form the loaders accept (.glsl, Shadertoy .json, shadertoy.toml, a folder holding one)."""
+    if isinstance(shader, Project):
         return shader
+    if isinstance(shader, ShaderSource):
+        return Project((Pass.image(shader),))
     text = os.fspath(shader)
     if "\n" in text or "{" in text:
-        return ShaderSource(text)
-    return ShaderSource.from_file(text)
+        return Project((Pass.image(ShaderSource(text)),))
+    from .loaders import load_project
+
+    return load_project(Path(text), assets=assets, missing_media=missing_media)
+
+
+def needs_history(project: Project) -> bool:
+    """Whether frame N depends on frames before it (buffers, Cube A, keyboard toggles)."""
+    return bool(project.buffers or project.cubemap or
+                any(i.kind == "keyboard" for p in project.passes for i in p.inputs))
+
+
+def run_to_frame(renderer: ProjectRenderer, *, frame: int, size: tuple[int, int], fps: float = 60.0,
+                 time: float | None = None, mouse: Vec4 = (0.0, 0.0, 0.0, 0.0), date: Vec4 = (0.0, 0.0, 0.0, 0.0),
+                 keys: KeyTimeline | None = None, target: Target = "rgba8") -> FrameState:
+    """Render frames 0..frame in order (only `frame` when nothing depends on history), as the site would have.
+
+    Frame k has iTime = k/fps (`time`, if given, for the last frame), iTimeDelta = 1/fps, iFrameRate = fps.
+    """
+    first = 0 if needs_history(renderer.project) or keys else frame
+    state = FrameState.offline(size=size, frame=frame, fps=fps, time=time, mouse=mouse, date=date)
+    for k in range(first, frame + 1):
+        if keys is not None:
+            keys.apply(renderer.keyboard, k)
+        state = FrameState.offline(size=size, frame=k, fps=fps, time=time if k == frame else None,
+                                   mouse=mouse, date=date)
+        renderer.draw(state, target)
+        renderer.keyboard.end_frame()
+    return state
 
 
 def render(
-    shader: str | os.PathLike[str] | ShaderSource,
+    shader: str | os.PathLike[str] | ShaderSource | Project,
     state: FrameState | None = None,
     *,
     target: Target = "rgba8",
@@ -41,7 +76,9 @@ def render(
     glsl_version: str = "auto",
     ctx: moderngl.Context | None = None,
 ) -> np.ndarray:
-    """Render one frame of an image-pass shader headless; returns (h, w, 4), row 0 the top row.
+    """Render frame `state.frame` of a shader or project headless; returns (h, w, 4), row 0 the top row.
+
+    Programs with buffers run frames 0..state.frame first (iTime k/60), so their buffers hold what they would.
 
     Example:
         >>> img = render("void mainImage(out vec4 c, in vec2 p) { c = vec4(0.5); }", FrameState(size=(8, 8)))
@@ -49,10 +86,12 @@ def render(
         ((8, 8, 4), 128)
     """
     ctx = ctx or headless_context()
-    version = choose_glsl_version(ctx, glsl_version)
-    assembled = assemble_image_pass(as_source(shader), glsl_version=version, include_dirs=include_dirs)
-    renderer = ImageRenderer(ctx, assembled)
+    state = state or FrameState()
+    renderer = ProjectRenderer(ctx, as_project(shader), glsl_version=choose_glsl_version(ctx, glsl_version),
+                               include_dirs=[Path(d) for d in include_dirs])
     try:
-        return renderer.render(state or FrameState(), target)
+        run_to_frame(renderer, frame=state.frame, size=state.size, fps=state.frame_rate, time=state.time,
+                     mouse=state.mouse, date=state.date, target=target)
+        return renderer.read(state.size, target)
     finally:
         renderer.release()

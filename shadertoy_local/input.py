@@ -116,3 +116,52 @@ def _glfw_to_keycode() -> dict[int, int]:
 
 
 GLFW_TO_KEYCODE = _glfw_to_keycode()
+
+
+def _key_names() -> dict[str, int]:
+    names = {chr(c): c for c in range(65, 91)}
+    names.update({str(d): 48 + d for d in range(10)})
+    names.update({f"F{i}": 111 + i for i in range(1, 13)})
+    names.update({"SPACE": 32, "ENTER": 13, "RETURN": 13, "ESCAPE": 27, "ESC": 27, "TAB": 9, "BACKSPACE": 8,
+                  "DELETE": 46, "INSERT": 45, "SHIFT": 16, "CTRL": 17, "CONTROL": 17, "ALT": 18, "LEFT": 37,
+                  "UP": 38, "RIGHT": 39, "DOWN": 40, "PAGEUP": 33, "PAGEDOWN": 34, "HOME": 36, "END": 35})
+    return names
+
+
+KEY_NAMES = _key_names()
+
+
+class KeyTimeline:
+    """Scripted keys for headless runs: `KEY@FRAME` (down for that frame) or `KEY@FIRST-LAST` (down from FIRST
+    through LAST, released before LAST + 1), comma-separated. KEY is a name (A-Z, 0-9, SPACE, LEFT, UP, RIGHT,
+    DOWN, SHIFT, CTRL, ALT, ENTER, ESCAPE, TAB, F1-F12, ...) or a JavaScript keyCode. Example: "A@2-5,SPACE@3".
+    """
+
+    def __init__(self, holds: list[tuple[int, int, int]]) -> None:
+        self.holds = holds  # (keyCode, first frame, last frame)
+
+    @classmethod
+    def parse(cls, text: str) -> KeyTimeline:
+        holds = []
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            key, at, frames = item.partition("@")
+            code = int(key) if key.strip().isdigit() else KEY_NAMES.get(key.strip().upper(), -1)
+            first, dash, last = frames.partition("-")
+            if not at or not 0 <= code < 256 or not first.strip().isdigit() or \
+                    (dash and not last.strip().isdigit()):
+                raise ValueError(f"bad key event {item!r}: expected KEY@FRAME or KEY@FIRST-LAST, "
+                                 "e.g. A@2-5 or SPACE@3 (KEY: A-Z, 0-9, SPACE, LEFT, UP, ... or a keyCode)")
+            start, end = int(first), int(last) if dash else int(first)
+            if end < start:
+                raise ValueError(f"bad key event {item!r}: the last frame comes before the first")
+            holds.append((code, start, end))
+        return cls(holds)
+
+    def apply(self, keyboard: KeyboardState, frame: int) -> None:
+        """Press and release what the timeline says for `frame` (call for every frame, in order)."""
+        for code, _, end in self.holds:
+            if frame == end + 1:
+                keyboard.release(code)
+        for code, start, _ in self.holds:
+            if frame == start:
+                keyboard.press(code)

@@ -52,8 +52,106 @@ def size_limit(ctx: moderngl.Context) -> int:
                    info.get("GL_MAX_RENDERBUFFER_SIZE", 1 << 30)))
 
 
+def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
+    """Set a uniform by name if the program uses it (an optimised-out uniform is not an error).
+
+    Arrays (lists) are written as float32, shortened to the length the driver kept.
+    """
+    import moderngl
+
+    uniform = program.get(name, None)
+    if not isinstance(uniform, moderngl.Uniform):
+        return
+    if isinstance(value, list):
+        count = max(1, min(len(value), getattr(uniform, "array_length", len(value))))
+        uniform.write(np.asarray(value[:count], dtype="f4").tobytes())
+    else:
+        uniform.value = value
+
+
+def set_frame_uniforms(program: moderngl.Program, state: FrameState,
+                       resolution: tuple[float, float, float] | None = None,
+                       channel_resolution: list[tuple[float, float, float]] | None = None) -> None:
+    """The Shadertoy uniforms of one frame; iResolution defaults to the frame's size."""
+    w, h = state.size
+    values: dict[str, Any] = {
+        "iResolution": resolution or (float(w), float(h), 1.0),
+        "iTime": state.time,
+        "iChannelTime": [0.0] * 4,  # playback time of video/audio inputs, which this tool has none of
+        "iMouse": state.mouse,
+        "iDate": state.date,
+        "iSampleRate": SAMPLE_RATE,
+        "iChannelResolution": channel_resolution or [(0.0, 0.0, 0.0)] * 4,
+        "iFrame": state.frame,
+        "iTimeDelta": state.time_delta,
+        "iFrameRate": state.frame_rate,
+    }
+    for name, value in values.items():
+        set_uniform(program, name, value)
+    for unit in range(4):
+        set_uniform(program, f"iChannel{unit}", unit)
+
+
+class OutputTargets:
+    """The framebuffers a frame's final image is drawn into: one RGBA8 and/or one RGBA32F of the current size."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._targets: dict[tuple[int, int, str], moderngl.Framebuffer] = {}
+        self._limit = size_limit(ctx)
+        self._unbound = ctx.detect_framebuffer(0)
+
+    def check_size(self, size: tuple[int, int]) -> None:
+        if max(size) > self._limit:
+            raise RenderError(f"size {size[0]}x{size[1]} is larger than this GL allows "
+                              f"({self._limit} pixels per side on {self.ctx.info['GL_RENDERER']})")
+
+    def get(self, size: tuple[int, int], target: str) -> moderngl.Framebuffer:
+        import moderngl
+
+        key = (size[0], size[1], target)
+        fbo = self._targets.get(key)
+        if fbo is None:
+            self.check_size(size)
+            try:
+                tex = self.ctx.texture(size, 4, dtype=_DTYPES[target][0])
+                fbo = self.ctx.framebuffer(color_attachments=[tex])
+            except moderngl.Error as exc:
+                raise RenderError(f"cannot create a {size[0]}x{size[1]} {target} target: {exc}") from None
+            # Keep one size per kind: a renderer that follows a resizing window must not pile up targets.
+            for old in [k for k in self._targets if k[2] == target]:
+                self.release_framebuffer(self._targets.pop(old))
+            self._targets[key] = fbo
+        return fbo
+
+    def read(self, size: tuple[int, int], target: str = "rgba8") -> np.ndarray:
+        """Read back the last frame drawn at `size` into `target`, row 0 on top."""
+        fbo = self._targets.get((size[0], size[1], target))
+        if fbo is None:
+            raise RenderError(f"nothing was drawn at {size[0]}x{size[1]} into {target}")
+        dtype_code, np_type = _DTYPES[target]
+        data = fbo.read(components=4, dtype=dtype_code, alignment=1)
+        return np.frombuffer(data, dtype=np_type).reshape(size[1], size[0], 4)[::-1].copy()
+
+    def unbind(self) -> None:
+        """Bind framebuffer 0: moderngl re-binds the framebuffer it last used, which must not be a deleted one."""
+        self._unbound.use()
+
+    def release_framebuffer(self, fbo: moderngl.Framebuffer) -> None:
+        """Free a framebuffer and its textures."""
+        self.unbind()
+        for tex in fbo.color_attachments:
+            tex.release()
+        fbo.release()
+
+    def release(self) -> None:
+        for fbo in self._targets.values():
+            self.release_framebuffer(fbo)
+        self._targets.clear()
+
+
 class ImageRenderer:
-    """Renders a single image pass.
+    """Renders a single assembled image pass (no inputs: every channel samples as (0,0,0,1)).
 
     Example:
         >>> from shadertoy_local import headless_context, assemble_image_pass, ShaderSource, FrameState
@@ -70,98 +168,33 @@ class ImageRenderer:
         self._vao = ctx.vertex_array(self.program, [])
         # An unbound channel samples as (0,0,0,1), as an empty texture unit does in WebGL2.
         self._black = ctx.texture((1, 1), 4, bytes([0, 0, 0, 255]))
-        self._targets: dict[tuple[int, int, str], moderngl.Framebuffer] = {}
-        self._limit = size_limit(ctx)
-        self._unbound = ctx.detect_framebuffer(0)
-
-    def _target(self, size: tuple[int, int], target: str) -> moderngl.Framebuffer:
-        import moderngl
-
-        key = (size[0], size[1], target)
-        fbo = self._targets.get(key)
-        if fbo is None:
-            if max(size) > self._limit:
-                raise RenderError(f"size {size[0]}x{size[1]} is larger than this GL allows "
-                                  f"({self._limit} pixels per side on {self.ctx.info['GL_RENDERER']})")
-            try:
-                tex = self.ctx.texture(size, 4, dtype=_DTYPES[target][0])
-                fbo = self.ctx.framebuffer(color_attachments=[tex])
-            except moderngl.Error as exc:
-                raise RenderError(f"cannot create a {size[0]}x{size[1]} {target} target: {exc}") from None
-            # Keep one size per kind: a renderer that follows a resizing window must not pile up targets.
-            for old in [k for k in self._targets if k[2] == target]:
-                self._release(self._targets.pop(old))
-            self._targets[key] = fbo
-        return fbo
-
-    def _release(self, fbo: moderngl.Framebuffer) -> None:
-        # moderngl re-binds the framebuffer it last used; bind framebuffer 0 first so it never binds a deleted one.
-        self._unbound.use()
-        for tex in fbo.color_attachments:
-            tex.release()
-        fbo.release()
-
-    def _set_uniforms(self, state: FrameState) -> None:
-        import moderngl
-
-        w, h = state.size
-        values: dict[str, Any] = {
-            "iResolution": (float(w), float(h), 1.0),
-            "iTime": state.time,
-            "iChannelTime": [0.0] * 4,
-            "iMouse": state.mouse,
-            "iDate": state.date,
-            "iSampleRate": SAMPLE_RATE,
-            "iChannelResolution": [(0.0, 0.0, 0.0)] * 4,
-            "iFrame": state.frame,
-            "iTimeDelta": state.time_delta,
-            "iFrameRate": state.frame_rate,
-        }
-        for name, value in values.items():
-            uniform = self.program.get(name, None)  # optimised-out uniforms are simply absent
-            if not isinstance(uniform, moderngl.Uniform):
-                continue
-            if isinstance(value, list):
-                count = max(1, getattr(uniform, "array_length", len(value)))
-                uniform.write(np.asarray(value[:count], dtype="f4").tobytes())
-            else:
-                uniform.value = value
-        for unit in range(4):
-            sampler = self.program.get(f"iChannel{unit}", None)
-            if isinstance(sampler, moderngl.Uniform):
-                sampler.value = unit
-            self._black.use(location=unit)
+        self.targets = OutputTargets(ctx)
 
     def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
         """Render one frame into the target of `state.size`; returns the framebuffer (no readback)."""
         import moderngl
 
-        fbo = self._target(state.size, target)
+        fbo = self.targets.get(state.size, target)
         fbo.use()
         self.ctx.viewport = (0, 0, *state.size)
-        self._set_uniforms(state)
+        set_frame_uniforms(self.program, state)
+        for unit in range(4):
+            self._black.use(location=unit)
         self._vao.render(mode=moderngl.TRIANGLES, vertices=3)
         return fbo
 
     def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
         """Render and read back: uint8 (rgba8) or unclamped float32 (rgba32f), shape (h, w, 4), row 0 on top."""
         self.draw(state, target)
-        return self.read(state.size, target)
+        return self.targets.read(state.size, target)
 
     def read(self, size: tuple[int, int], target: Target = "rgba8") -> np.ndarray:
         """Read back the last frame drawn at `size` into `target`, row 0 on top."""
-        fbo = self._targets.get((size[0], size[1], target))
-        if fbo is None:
-            raise RenderError(f"nothing was drawn at {size[0]}x{size[1]} into {target}")
-        dtype_code, np_type = _DTYPES[target]
-        data = fbo.read(components=4, dtype=dtype_code, alignment=1)
-        return np.frombuffer(data, dtype=np_type).reshape(size[1], size[0], 4)[::-1].copy()
+        return self.targets.read(size, target)
 
     def release(self) -> None:
         """Free the GL objects (the context stays)."""
-        for fbo in self._targets.values():
-            self._release(fbo)
-        self._targets.clear()
+        self.targets.release()
         self._vao.release()
         self._black.release()
         self.program.release()

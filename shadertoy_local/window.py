@@ -55,6 +55,8 @@ class RunOptions:
     trace_pixels: int = 0
     force_polling: bool = False
     quit_after: int = 0
+    assets: Path | None = None
+    missing_media: str = "error"
 
 
 class LiveWindow:
@@ -110,7 +112,8 @@ class LiveWindow:
     def _run(self, glfw: Any, glsl_version: str) -> int:
         self.glfw = glfw
         self.reloader = ProgramReloader(self.ctx, self.options.shader, glsl_version=glsl_version,
-                                        include_dirs=self.options.include_dirs)
+                                        include_dirs=self.options.include_dirs, keyboard=self.keyboard,
+                                        assets=self.options.assets, missing_media=self.options.missing_media)
         self._queries = [self.ctx.query(time=True) for _ in range(3)]
         self._install_callbacks()
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
@@ -286,6 +289,8 @@ class LiveWindow:
             if self.options.reset_on_reload:
                 self.clock.reset()
             self._repeats.clear()
+            for warning in result.warnings:
+                self.say(f"warning: {warning}")
             self.say(f"reloaded {file} in {result.ms:.0f} ms")
             self.events.emit("reloaded", file=file, ms=round(result.ms, 2))
         elif result.kind == "error":

@@ -144,7 +144,7 @@ def test_bad_input_files_exit_2(tmp_path):
     (tmp_path / "adir").mkdir()
     cases = {
         "missing.glsl": "no such file",
-        "adir": "is a directory",
+        "adir": "folder has no shadertoy.toml",
         "empty.glsl": "file is empty",
         "bin.glsl": "binary file",
         "latin1.glsl": "latin1.glsl:1: not UTF-8 text",

@@ -9,9 +9,9 @@ import sys
 import shadertoy_local
 
 EXPECTED = {
-    "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "OutputError", "ProjectError",
-    "RenderError", "ShaderCompileError", "ShaderSource", "ShadertoyLocalError", "assemble_image_pass",
-    "headless_context", "render",
+    "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input", "OutputError", "Pass",
+    "Project", "ProjectError", "ProjectRenderer", "RenderError", "Sampler", "ShaderCompileError", "ShaderSource",
+    "ShadertoyLocalError", "assemble_image_pass", "headless_context", "load_project", "render",
 }
 
 

@@ -306,3 +306,67 @@ def test_no_display_is_one_clear_message(tmp_path):
                             capture_output=True, text=True, env=env, timeout=60)
     assert result.returncode == 2 and "cannot open a window" in result.stderr, result.stderr
     assert "Traceback" not in result.stderr
+
+
+MANIFEST = """\
+[image]
+file = "image.glsl"
+channel0 = {{ buffer = "A" }}
+channel1 = {{ keyboard = true }}
+channel2 = {{ texture = "tex.png", filter = "nearest" }}
+
+[buffer.A]
+file = "a.glsl"
+channel0 = {{ buffer = "A" }}
+{extra}
+"""
+# Pixel 0: frames counted in Buffer A; pixel 1: key A down; pixel 2: the texture's red; pixel 6: a version.
+IMAGE = """\
+vec3 enc(float v) {{ float u = v + 32768.0; return vec3(floor(u / 256.0), mod(u, 256.0), 0.0) / 255.0; }}
+void mainImage(out vec4 c, in vec2 p) {{
+    int i = int(p.x);
+    float v = i == 0 ? texelFetch(iChannel0, ivec2(0), 0).r
+            : i == 1 ? texelFetch(iChannel1, ivec2(65, 0), 0).x
+            : i == 2 ? floor(texture(iChannel2, vec2(0.5)).r * 255.0 + 0.5)
+            : float({version});
+    c = vec4(enc(v), 1.0);
+}}
+"""
+
+
+def test_multipass_project_live_buffers_keyboard_and_reload_of_manifest_and_texture(xvfb, tmp_path):
+    (tmp_path / "a.glsl").write_text(
+        "void mainImage(out vec4 c, in vec2 p) { c = texelFetch(iChannel0, ivec2(p), 0) + vec4(1.0); }\n")
+    (tmp_path / "image.glsl").write_text(IMAGE.format(version=1))
+    Image.new("RGB", (2, 2), (40, 0, 0)).save(tmp_path / "tex.png")
+    (tmp_path / "shadertoy.toml").write_text(MANIFEST.format(extra=""))
+    proc = LiveProcess(xvfb, tmp_path, "--fps", "30", "--trace-pixels", "7", *SIZE, cwd=tmp_path)
+    try:
+        frame = proc.wait_for(lambda e: e["event"] == "frame" and e["frame"] >= 5)
+        assert decode(frame)[0] == frame["frame"] + 1, "Buffer A counts frames"
+        assert decode(frame)[2] == 40
+
+        proc.focus()
+        mark = proc.mark()
+        proc.xdotool("keydown", "a")
+        proc.wait_for(lambda e: e["event"] == "frame" and decode(e)[1] == 1, since=mark)
+        proc.xdotool("keyup", "a")
+
+        mark = proc.mark()
+        rename_over(tmp_path / "image.glsl", IMAGE.format(version=2))  # a pass file
+        frame = proc.wait_for(shows(2), since=mark)
+        assert decode(frame)[0] == frame["frame"] + 1, "buffers keep their content across a reload"
+
+        mark = proc.mark()
+        Image.new("RGB", (2, 2), (90, 0, 0)).save(tmp_path / "tex.png")  # a texture
+        proc.wait_for(lambda e: e["event"] == "frame" and decode(e)[2] == 90, since=mark)
+
+        mark = proc.mark()
+        in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra="bogus = 1\n"))  # a broken manifest
+        error = proc.wait_for(lambda e: e["event"] == "error", since=mark)
+        assert "bogus" in error["diagnostics"][0]["message"]
+        mark = proc.mark()
+        in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra=""))
+        proc.wait_for(lambda e: e["event"] == "reloaded", since=mark)
+    finally:
+        assert proc.stop() == 0

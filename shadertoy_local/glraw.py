@@ -1,0 +1,71 @@
+"""The few OpenGL calls moderngl does not offer, through ctypes: attaching a cubemap face to a framebuffer
+(Cube A renders into cube faces) and blitting a sub-rectangle (a resized buffer keeps its bottom-left content).
+
+The entry points come from libglvnd's libOpenGL/libGL, whose functions dispatch to the current context, so they
+work for EGL (headless) and GLX (window) contexts alike.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+from functools import cache
+from typing import Any
+
+from .errors import ContextError
+
+GL_FRAMEBUFFER = 0x8D40
+GL_READ_FRAMEBUFFER = 0x8CA8
+GL_DRAW_FRAMEBUFFER = 0x8CA9
+GL_COLOR_ATTACHMENT0 = 0x8CE0
+GL_TEXTURE_CUBE_MAP_POSITIVE_X = 0x8515
+GL_COLOR_BUFFER_BIT = 0x4000
+GL_NEAREST = 0x2600
+GL_FRAMEBUFFER_BINDING = 0x8CA6
+
+
+@cache
+def _lib() -> ctypes.CDLL:
+    for name in ("OpenGL", "GL"):
+        found = ctypes.util.find_library(name)
+        for candidate in ([found] if found else []) + [f"lib{name}.so.0", f"lib{name}.so.1"]:
+            try:
+                return ctypes.CDLL(candidate)
+            except OSError:
+                continue
+    raise ContextError("cannot load libOpenGL or libGL for the calls moderngl lacks (Cube A, buffer resize): "
+                       "install libopengl0 or libgl1 (Debian/Ubuntu)")
+
+
+def _fn(name: str, *argtypes: type) -> Any:
+    f = getattr(_lib(), name)
+    f.argtypes = list(argtypes)
+    f.restype = None
+    return f
+
+
+def attach_cube_face(framebuffer_glo: int, cube_glo: int, face: int) -> None:
+    """Make face 0-5 (+X, -X, +Y, -Y, +Z, -Z) of a cube texture the framebuffer's colour attachment 0."""
+    u = ctypes.c_uint
+    bind = _fn("glBindFramebuffer", u, u)
+    attach = _fn("glFramebufferTexture2D", u, u, u, u, ctypes.c_int)
+    previous = ctypes.c_int(0)
+    get = _fn("glGetIntegerv", u, ctypes.POINTER(ctypes.c_int))
+    get(GL_FRAMEBUFFER_BINDING, ctypes.byref(previous))
+    bind(GL_FRAMEBUFFER, framebuffer_glo)
+    attach(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, cube_glo, 0)
+    bind(GL_FRAMEBUFFER, previous.value)
+
+
+def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> None:
+    """Copy the bottom-left width x height pixels of one framebuffer to the same place in another, unscaled."""
+    u, i = ctypes.c_uint, ctypes.c_int
+    bind = _fn("glBindFramebuffer", u, u)
+    blit = _fn("glBlitFramebuffer", i, i, i, i, i, i, i, i, u, u)
+    previous = ctypes.c_int(0)
+    get = _fn("glGetIntegerv", u, ctypes.POINTER(ctypes.c_int))
+    get(GL_FRAMEBUFFER_BINDING, ctypes.byref(previous))
+    bind(GL_READ_FRAMEBUFFER, src_glo)
+    bind(GL_DRAW_FRAMEBUFFER, dst_glo)
+    blit(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST)
+    bind(GL_FRAMEBUFFER, previous.value)

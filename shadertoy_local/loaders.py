@@ -1,0 +1,54 @@
+"""One entry point for every project form: a .glsl file, a Shadertoy .json, a shadertoy.toml, or its folder."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .errors import ProjectError
+from .manifest import load_manifest
+from .project import Project, single_file_project
+from .shadertoy_json import MISSING_MEDIA, is_file, load_shadertoy_json
+
+GLSL_SUFFIXES = (".glsl", ".frag", ".fs", ".fsh")
+MANIFEST_NAME = "shadertoy.toml"
+ACCEPTED_FORMS = ("a .glsl shader (one Image pass), a Shadertoy .json (API or site export), a shadertoy.toml "
+                  "manifest, or a folder that holds shadertoy.toml")
+
+
+def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
+                 missing_media: str = "error") -> Project:
+    """Load any project form into a Project; `assets` and `missing_media` apply to media files.
+
+    `assets` is the folder of a Shadertoy JSON's media (default: the JSON's folder); manifests name their
+    media relative to themselves. `missing_media` is "error" (one error listing every missing file) or "black".
+
+    Example:
+        >>> project = load_project("examples/multipass")
+        >>> project.image.inputs[0].source
+        'A'
+    """
+    if missing_media not in MISSING_MEDIA:
+        raise ProjectError(f"missing media {missing_media!r}: expected one of {', '.join(MISSING_MEDIA)}")
+    p = Path(path)
+    if "\x00" in str(p):
+        raise ProjectError(f"{str(p)!r}: a file name cannot hold a NUL character")
+    try:
+        is_dir = p.is_dir()
+    except (OSError, ValueError):
+        is_dir = False
+    if is_dir:
+        manifest = p / MANIFEST_NAME
+        if not is_file(manifest):
+            raise ProjectError(f"{p}: folder has no {MANIFEST_NAME}: give {ACCEPTED_FORMS}")
+        return load_manifest(manifest, missing_media=missing_media)
+    suffix = p.suffix.lower()
+    if suffix == ".json":
+        return load_shadertoy_json(p, assets=assets, missing_media=missing_media)
+    if suffix == ".toml":
+        return load_manifest(p, missing_media=missing_media)
+    if suffix in GLSL_SUFFIXES:
+        return single_file_project(p)
+    if not is_file(p):
+        raise ProjectError(f"{p}: no such file or folder: give {ACCEPTED_FORMS}")
+    raise ProjectError(f"{p}: unknown project form {suffix or '(no suffix)'!r}: give {ACCEPTED_FORMS}")
