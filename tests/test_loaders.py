@@ -7,11 +7,15 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import random
 import struct
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from PIL import Image
 
@@ -931,3 +935,43 @@ def test_fuzz_toml(tmp_path):
             path.write_bytes(_mutate_bytes(FULL_MANIFEST.encode(), rng))
         loaded += _check_clean(path, lambda p: load_project(p.parent, missing_media=rng.choice(["error", "black"])))
     assert 0 < loaded < 300
+
+
+# -- exported programs run unmodified through the commands ----------------------------------------------------------
+
+
+def _cli(*args: str, cwd: Path, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "shadertoy_local", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=300, env={**os.environ, **(env or {})})
+
+
+def test_both_json_formats_render_and_sound_the_same_through_the_cli(tmp_path, media):
+    write_json(tmp_path / "api.json", api_shader())
+    write_json(tmp_path / "site.json", site_shader())
+    for name in ("api", "site"):
+        proc = _cli("render", f"{name}.json", "-o", f"{name}.npy", "--size", "64x36", "--frame", "5",
+                    "--date", "2024,0,1,0", cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        proc = _cli("sound", f"{name}.json", "-o", f"{name}.wav", "--duration", "0.25", cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+    api, site = np.load(tmp_path / "api.npy"), np.load(tmp_path / "site.npy")
+    np.testing.assert_array_equal(api, site)
+    assert api.std() > 0 and np.isfinite(api).all()
+    assert (tmp_path / "api.wav").read_bytes() == (tmp_path / "site.wav").read_bytes()
+
+
+def test_missing_media_through_the_cli(tmp_path):
+    write_json(tmp_path / "site.json", site_shader())  # no media folder at all
+    proc = _cli("render", "site.json", "-o", "x.png", "--size", "16x16", cwd=tmp_path)
+    assert proc.returncode == 2 and "media files not found" in proc.stderr and "Traceback" not in proc.stderr
+    proc = _cli("render", "site.json", "-o", "x.png", "--size", "16x16", "--missing-media", "black", cwd=tmp_path)
+    assert proc.returncode == 0 and "warning:" in proc.stderr, proc.stderr
+
+
+def test_json_program_runs_in_the_window(xvfb, tmp_path, media):
+    write_json(tmp_path / "site.json", site_shader())
+    proc = _cli("run", "site.json", "--size", "64x36", "--quit-after", "10", "--events", "--no-vsync",
+                cwd=tmp_path, env={"DISPLAY": xvfb})
+    assert proc.returncode == 0, proc.stderr
+    events = [json.loads(line)["event"] for line in proc.stdout.splitlines()]
+    assert events[:2] == ["start", "reloaded"] and events[-1] == "quit"
