@@ -117,3 +117,38 @@ class LiveProcess:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             raise
+
+
+# How editors save a file, for hot-reload tests: each writes `text` to `path` the way that editor does.
+def save_in_place(path: Path, text: str) -> None:
+    """Truncate and write the same file (VS Code, nano, most editors by default)."""
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def save_by_rename(path: Path, text: str) -> None:
+    """Write a temporary file, rename it over the original (JetBrains "safe write", gedit, sed -i)."""
+    tmp = path.with_name(f".{path.name}.swp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def save_delete_create(path: Path, text: str) -> None:
+    """Delete the file, then create it anew."""
+    path.unlink()
+    time.sleep(0.005)
+    path.write_text(text)
+
+
+def save_vim_style(path: Path, text: str) -> None:
+    """vim's default writebackup: probe file '4913', rename the original to a backup, write anew, drop the backup."""
+    probe = path.parent / "4913"
+    probe.write_text("")
+    probe.unlink()
+    backup = path.with_name(path.name + "~")
+    os.replace(path, backup)
+    path.write_text(text)
+    backup.unlink()
+
+
+SAVE_STYLES = (save_in_place, save_by_rename, save_delete_create, save_vim_style)

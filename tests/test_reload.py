@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import threading
 import time
-from pathlib import Path
 
 import pytest
 
 from shadertoy_local.live import ProgramReloader
+from shadertoy_local.testing import SAVE_STYLES
 from shadertoy_local.watch import DependencyWatcher
 
 GOOD = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({}); }}\n"
@@ -44,35 +43,7 @@ def watched(request, tmp_path):
     watcher.close()
 
 
-def in_place(p: Path, text: str) -> None:
-    with open(p, "w") as f:
-        f.write(text)
-
-
-def rename_over(p: Path, text: str) -> None:
-    tmp = p.with_name(p.name + ".tmp~")
-    tmp.write_text(text)
-    os.replace(tmp, p)
-
-
-def delete_create(p: Path, text: str) -> None:
-    p.unlink()
-    time.sleep(0.01)
-    p.write_text(text)
-
-
-def vim_style(p: Path, text: str) -> None:
-    """vim's default: probe file '4913', rename the original to a backup, write anew, remove the backup."""
-    probe = p.parent / "4913"
-    probe.write_text("")
-    probe.unlink()
-    backup = p.with_name(p.name + "~")
-    os.replace(p, backup)
-    p.write_text(text)
-    backup.unlink()
-
-
-@pytest.mark.parametrize("save", [in_place, rename_over, delete_create, vim_style])
+@pytest.mark.parametrize("save", SAVE_STYLES)
 def test_every_save_style_is_seen(watched, save):
     folder, counter = watched
     save(folder / "scene.glsl", GOOD.format("0.5"))

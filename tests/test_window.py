@@ -16,7 +16,12 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from shadertoy_local.testing import LiveProcess
+from shadertoy_local.testing import (
+    SAVE_STYLES,
+    LiveProcess,
+    save_by_rename,
+    save_in_place,
+)
 
 PROBE = """\
 vec3 enc(float v) {{ float u = v + 32768.0; return vec3(floor(u / 256.0), mod(u, 256.0), 0.0) / 255.0; }}
@@ -62,35 +67,10 @@ def live(xvfb, tmp_path):
         assert "Traceback" not in "".join(proc.stderr)
 
 
-def in_place(p: Path, text: str) -> None:
-    with open(p, "w") as f:
-        f.write(text)
-
-
-def rename_over(p: Path, text: str) -> None:  # vim with backupcopy=no, JetBrains safe write, gedit
-    tmp = p.with_name(f".{p.name}.swp")
-    tmp.write_text(text)
-    os.replace(tmp, p)
-
-
-def delete_create(p: Path, text: str) -> None:
-    p.unlink()
-    time.sleep(0.005)
-    p.write_text(text)
-
-
-def vim_style(p: Path, text: str) -> None:  # vim's default writebackup dance
-    (p.parent / "4913").write_text("")
-    (p.parent / "4913").unlink()
-    os.replace(p, p.with_name(p.name + "~"))
-    p.write_text(text)
-    p.with_name(p.name + "~").unlink()
-
-
 def test_every_save_style_reloads_and_time_keeps_running(live, tmp_path):
     proc = live(probe(0))
     shader = tmp_path / "probe.glsl"
-    for version, save in enumerate([in_place, rename_over, delete_create, vim_style, in_place], start=1):
+    for version, save in enumerate([*SAVE_STYLES, save_in_place], start=1):
         mark = proc.mark()
         save(shader, probe(version))
         proc.wait_for(lambda e: e["event"] == "reloaded", since=mark)
@@ -105,17 +85,18 @@ def test_included_file_and_newly_added_include(live, tmp_path):
     proc = live('#include "inc.glsl"\n' + probe("VERSION"))
     proc.wait_for(shows(1))
     mark = proc.mark()
-    rename_over(tmp_path / "inc.glsl", "const float VERSION = 2.0;\n")
+    save_by_rename(tmp_path / "inc.glsl", "const float VERSION = 2.0;\n")
     proc.wait_for(shows(2), since=mark)
 
     (tmp_path / "lib").mkdir()
     (tmp_path / "lib" / "extra.glsl").write_text("const float EXTRA = 10.0;\n")
     mark = proc.mark()
-    in_place(tmp_path / "probe.glsl", '#include "inc.glsl"\n#include "lib/extra.glsl"\n' + probe("VERSION + EXTRA"))
+    both = '#include "inc.glsl"\n#include "lib/extra.glsl"\n'
+    save_in_place(tmp_path / "probe.glsl", both + probe("VERSION + EXTRA"))
     proc.wait_for(shows(12), since=mark)
     time.sleep(0.15)
     mark = proc.mark()
-    in_place(tmp_path / "lib" / "extra.glsl", "const float EXTRA = 20.0;\n")  # watched at once
+    save_in_place(tmp_path / "lib" / "extra.glsl", "const float EXTRA = 20.0;\n")  # watched at once
     proc.wait_for(shows(22), since=mark)
 
 
@@ -125,7 +106,7 @@ def test_burst_of_saves_gives_one_reload_per_distinct_content_and_unchanged_save
     time.sleep(0.3)
     mark = proc.mark()
     for version in range(1, 6):
-        in_place(shader, probe(version))
+        save_in_place(shader, probe(version))
         time.sleep(0.004)
     proc.wait_for(shows(5), since=mark)
     time.sleep(0.5)
@@ -135,9 +116,9 @@ def test_burst_of_saves_gives_one_reload_per_distinct_content_and_unchanged_save
     assert seen[-1] == 5 and seen == sorted(seen), "never an older content after a newer one"
 
     mark = proc.mark()
-    in_place(shader, probe(5))  # same content
+    save_in_place(shader, probe(5))  # same content
     os.utime(shader)  # a touch
-    rename_over(shader, probe(5))
+    save_by_rename(shader, probe(5))
     time.sleep(0.6)
     assert proc.since(mark, "reloaded") == [] and proc.since(mark, "error") == []
 
@@ -147,7 +128,7 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
     proc = live('#include "inc.glsl"\n' + probe(1))
     shader = tmp_path / "probe.glsl"
     mark = proc.mark()
-    in_place(shader, '#include "inc.glsl"\n' + probe(2).replace("int(p.x);", "int(p.x) + undefined_q;"))
+    save_in_place(shader, '#include "inc.glsl"\n' + probe(2).replace("int(p.x);", "int(p.x) + undefined_q;"))
     error = proc.wait_for(lambda e: e["event"] == "error", since=mark)
     first = error["diagnostics"][0]
     assert Path(first["file"]).name == "probe.glsl" and first["line"] == 5, first
@@ -155,8 +136,8 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
     assert decode(proc.frame_after(proc.mark()))[6] == 1, "the last good program keeps drawing"
 
     mark = proc.mark()
-    in_place(tmp_path / "inc.glsl", "// fine\n\nfloat bad = 1;\n")  # an error inside the include, line 3
-    in_place(shader, '#include "inc.glsl"\n' + probe(3))
+    save_in_place(tmp_path / "inc.glsl", "// fine\n\nfloat bad = 1;\n")  # an error inside the include, line 3
+    save_in_place(shader, '#include "inc.glsl"\n' + probe(3))
     error = proc.wait_for(lambda e: e["event"] == "error" and Path(e["diagnostics"][0]["file"]).name == "inc.glsl",
                           since=mark)
     assert error["diagnostics"][0]["line"] == 3
@@ -167,7 +148,7 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
     assert "[ERROR]" in title
 
     mark = proc.mark()
-    in_place(tmp_path / "inc.glsl", "// fixed\n")
+    save_in_place(tmp_path / "inc.glsl", "// fixed\n")
     proc.wait_for(shows(3), since=mark)
     assert proc.proc.poll() is None
 
@@ -179,7 +160,7 @@ def test_broken_at_start_then_fixed(xvfb, tmp_path):
     try:
         error = proc.wait_for(lambda e: e["event"] == "error")
         assert error["diagnostics"][0]["line"] == 2
-        in_place(shader, probe(4))
+        save_in_place(shader, probe(4))
         proc.wait_for(shows(4))
     finally:
         assert proc.stop() == 0
@@ -189,7 +170,7 @@ def test_reset_on_reload(live, tmp_path):
     proc = live(probe(1), "--reset-on-reload")
     proc.wait_for(lambda e: e["event"] == "frame" and e["frame"] > 20)
     mark = proc.mark()
-    in_place(tmp_path / "probe.glsl", probe(2))
+    save_in_place(tmp_path / "probe.glsl", probe(2))
     first_new = proc.wait_for(shows(2), since=mark)
     assert first_new["frame"] == 0 and first_new["time"] == 0.0
 
@@ -353,7 +334,7 @@ def test_multipass_project_live_buffers_keyboard_and_reload_of_manifest_and_text
         proc.xdotool("keyup", "a")
 
         mark = proc.mark()
-        rename_over(tmp_path / "image.glsl", IMAGE.format(version=2))  # a pass file
+        save_by_rename(tmp_path / "image.glsl", IMAGE.format(version=2))  # a pass file
         frame = proc.wait_for(shows(2), since=mark)
         assert decode(frame)[0] == frame["frame"] + 1, "buffers keep their content across a reload"
 
@@ -362,11 +343,11 @@ def test_multipass_project_live_buffers_keyboard_and_reload_of_manifest_and_text
         proc.wait_for(lambda e: e["event"] == "frame" and decode(e)[2] == 90, since=mark)
 
         mark = proc.mark()
-        in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra="bogus = 1\n"))  # a broken manifest
+        save_in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra="bogus = 1\n"))  # a broken manifest
         error = proc.wait_for(lambda e: e["event"] == "error", since=mark)
         assert "bogus" in error["diagnostics"][0]["message"]
         mark = proc.mark()
-        in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra=""))
+        save_in_place(tmp_path / "shadertoy.toml", MANIFEST.format(extra=""))
         proc.wait_for(lambda e: e["event"] == "reloaded", since=mark)
     finally:
         assert proc.stop() == 0
