@@ -18,7 +18,7 @@ from . import __version__
 from .errors import IncludeError, ShaderCompileError, ShadertoyLocalError
 
 if TYPE_CHECKING:
-    from .input import KeyTimeline
+    from .input import KeyTimeline, MouseTimeline
     from .renderer import Target
 
 EXIT_OK, EXIT_COMPILE, EXIT_USAGE = 0, 1, 2
@@ -134,6 +134,22 @@ def _keys(text: str) -> KeyTimeline:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+def _mouse_timeline(text: str) -> MouseTimeline:
+    from .input import MouseTimeline
+
+    try:
+        return MouseTimeline.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _frame_range(text: str) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(\d+)\s*:\s*(\d+)\s*", text)
+    if not m or int(m[1]) >= int(m[2]):
+        raise argparse.ArgumentTypeError(f"expected A:B with A < B, e.g. 0:300, got {text!r}")
+    return int(m[1]), int(m[2])
+
+
 def _media_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
                         help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
@@ -213,6 +229,50 @@ def build_parser() -> argparse.ArgumentParser:
     _media_options(w)
     w.set_defaults(func=_cmd_run)
 
+    rec = sub.add_parser("record", help="record a project to a video, GIF, WebP, APNG, PNG sequence or raw RGB",
+                         description="Record frames picked by frame number: frame k has iTime = start + k/fps. "
+                                     "Formats by extension: .mp4 .mov .mkv (H.264), .webm (VP9), .gif, .webp, "
+                                     ".png/.apng (animated), frames/%%05d.png (a sequence), - with --raw.")
+    rec.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
+    rec.add_argument("-o", "--output", required=True, metavar="OUT")
+    rec.add_argument("--fps", type=_positive_float, default=60.0, help="frames per second (default 60)")
+    length = rec.add_mutually_exclusive_group()
+    length.add_argument("--duration", type=_positive_float, metavar="S", help="seconds to record (default 5)")
+    length.add_argument("--frames", type=_frame, metavar="N", help="frames to record")
+    rec.add_argument("--start", type=_finite_float, default=0.0, metavar="T", help="iTime of the first frame")
+    rec.add_argument("--size", type=parse_size, default=(1280, 720), metavar="WxH",
+                     help="output size in pixels (default 1280x720; no window is involved)")
+    rec.add_argument("--ssaa", type=_frame, default=1, metavar="K",
+                     help="render K times larger in each direction and box-filter down (1-8)")
+    rec.add_argument("--warmup", type=_frame, default=0, metavar="N",
+                     help="run N unrecorded frames first so feedback buffers settle")
+    rec.add_argument("--frame-range", type=_frame_range, metavar="A:B",
+                     help="write only frames A..B-1 of the recording, with the times they have in it "
+                          "(join parts with `shadertoy-local concat`)")
+    rec.add_argument("--crf", type=_frame, help="video quality (lower is better; libx264 default 23)")
+    rec.add_argument("--codec", help="FFmpeg encoder name (default by extension: libx264, libvpx-vp9)")
+    rec.add_argument("--pix-fmt", help="FFmpeg pixel format (default yuv420p)")
+    rec.add_argument("--lossless", action="store_true",
+                     help="lossless video (.mp4/.mov: libx264rgb crf 0; .mkv: ffv1; .webm: VP9 lossless)")
+    rec.add_argument("--force", action="store_true", help="overwrite an existing output")
+    rec.add_argument("--raw", action="store_true", help="with -o -: raw rgb24 frames on stdout")
+    rec.add_argument("--events", action="store_true", help="JSON lines on stdout instead of a progress bar")
+    rec.add_argument("--mouse", type=_mouse_timeline, metavar="SCRIPT",
+                     help="scripted iMouse: press:X,Y@FRAME;move:X,Y@FRAME;release@FRAME (frames count from "
+                          "the first warm-up frame)")
+    rec.add_argument("--keys", type=_keys, metavar="TIMELINE", help="scripted keyboard: KEY@FRAME or KEY@A-B, ...")
+    rec.add_argument("--date", type=parse_date, metavar="DATE", help="iDate (default: now, fixed for the recording)")
+    rec.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
+    rec.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
+    _media_options(rec)
+    rec.set_defaults(func=_cmd_record)
+
+    cat = sub.add_parser("concat", help="join video parts recorded with --frame-range into one file (no re-encode)")
+    cat.add_argument("parts", nargs="+", metavar="PART", help="the parts, in order")
+    cat.add_argument("-o", "--output", required=True, metavar="OUT")
+    cat.add_argument("--force", action="store_true", help="overwrite an existing output")
+    cat.set_defaults(func=_cmd_concat)
+
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
     return parser
@@ -275,6 +335,59 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
                          missing_media=args.missing_media)
     return LiveWindow(options).run()
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    import json
+
+    from .context import choose_glsl_version, headless_context
+    from .frame import idate_now
+    from .headless import default_demo_path
+    from .loaders import load_project
+    from .record import RecordOptions, progress_bar, record
+    from .video import check_destination, output_kind
+
+    if args.output == "-" and not args.raw:
+        raise ShadertoyLocalError("-o - writes raw frames to stdout: add --raw to say so")
+    output_kind(args.output)
+    frames = args.frames if args.frames is not None else round((args.duration or 5.0) * args.fps)
+    options = RecordOptions(size=args.size, fps=args.fps, frames=frames, start=args.start, warmup=args.warmup,
+                            ssaa=args.ssaa, frame_range=args.frame_range, date=args.date or idate_now(),
+                            keys=args.keys, mouse=args.mouse, codec=args.codec, crf=args.crf, pix_fmt=args.pix_fmt,
+                            lossless=args.lossless, force=args.force)
+    check_destination(args.output, force=args.force, indices=options.recorded)  # before loading or rendering
+    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
+                           missing_media=args.missing_media)
+    for warning in project.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    ctx = headless_context()
+    quiet = args.events or args.output == "-" or not sys.stderr.isatty()
+    if args.events:
+        print(json.dumps({"event": "start", "file": args.output, "frames": len(options.recorded),
+                          "fps": args.fps, "width": args.size[0], "height": args.size[1]}), flush=True)
+    result = record(ctx, project, args.output, options, glsl_version=choose_glsl_version(ctx, args.glsl_version),
+                    include_dirs=tuple(args.include_dirs), progress=None if quiet else progress_bar())
+    seconds = result.frames / args.fps
+    if args.events:
+        print(json.dumps({"event": "stopped" if result.interrupted else "done", "file": args.output,
+                          "frames": result.frames, "seconds": round(seconds, 6)}), flush=True)
+    if result.interrupted:
+        print(f"stopped: {args.output} holds the {result.frames} frames recorded so far ({seconds:g} s)",
+              file=sys.stderr)
+        return 130
+    if args.output != "-":
+        print(f"wrote {args.output}: {result.frames} frames, {seconds:g} s at {args.fps:g} fps "
+              f"({result.frames / max(result.seconds, 1e-9):.1f} frames/s)", file=sys.stderr)
+    return EXIT_OK
+
+
+def _cmd_concat(args: argparse.Namespace) -> int:
+    from .video import check_destination, concat_videos
+
+    check_destination(args.output, force=args.force)
+    frames = concat_videos([Path(p) for p in args.parts], Path(args.output))
+    print(f"wrote {args.output}: {frames} frames from {len(args.parts)} parts")
+    return EXIT_OK
 
 
 def _cmd_info(args: argparse.Namespace) -> int:

@@ -7,6 +7,7 @@ they know nothing of glfw except the key table at the bottom, which maps GLFW ke
 from __future__ import annotations
 
 import math
+import re
 
 
 class MouseState:
@@ -165,3 +166,43 @@ class KeyTimeline:
         for code, start, _ in self.holds:
             if frame == start:
                 keyboard.press(code)
+
+
+_MOUSE_EVENT = re.compile(
+    r"(?:(?P<action>press|move)\s*:\s*(?P<x>-?\d+(?:\.\d*)?)\s*,\s*(?P<y>-?\d+(?:\.\d*)?)|release)\s*@\s*(?P<frame>\d+)",
+    re.IGNORECASE)
+
+
+class MouseTimeline:
+    """Scripted mouse for offline runs: `press:X,Y@FRAME`, `move:X,Y@FRAME`, `release@FRAME`, separated by ';'.
+
+    X, Y are framebuffer pixels from the bottom-left (what iMouse shows); the events of a frame happen before it
+    is rendered. Example: "press:100,80@10;move:160,90@20;release@30".
+    """
+
+    def __init__(self, events: list[tuple[int, str, float, float]]) -> None:
+        self.events = sorted(events, key=lambda e: e[0])  # (frame, action, x, y), stable for one frame
+
+    @classmethod
+    def parse(cls, text: str) -> MouseTimeline:
+        events = []
+        for item in filter(None, (part.strip() for part in text.split(";"))):
+            m = _MOUSE_EVENT.fullmatch(item)
+            if m is None:
+                raise ValueError(f"bad mouse event {item!r}: expected press:X,Y@FRAME, move:X,Y@FRAME or "
+                                 "release@FRAME separated by ';', e.g. press:100,80@10;move:160,90@20;release@30")
+            action = (m["action"] or "release").lower()
+            events.append((int(m["frame"]), action, float(m["x"] or 0.0), float(m["y"] or 0.0)))
+        return cls(events)
+
+    def apply(self, mouse: MouseState, frame: int) -> None:
+        """Apply the events of `frame` (call for every frame, in order)."""
+        for number, action, x, y in self.events:
+            if number != frame:
+                continue
+            if action == "press":
+                mouse.press(x, y)
+            elif action == "move":
+                mouse.move(x, y)
+            else:
+                mouse.release()
