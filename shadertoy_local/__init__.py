@@ -25,6 +25,7 @@ from .headless import render
 from .loaders import load_project
 from .multipass import ProjectRenderer
 from .project import Input, Pass, Project, Sampler
+from .record import RecordOptions, iter_frames, record
 from .renderer import ImageRenderer
 from .source import ShaderSource, assemble_image_pass
 
@@ -40,6 +41,7 @@ __all__ = [
     "Project",
     "ProjectError",
     "ProjectRenderer",
+    "RecordOptions",
     "RenderError",
     "Sampler",
     "ShaderCompileError",
@@ -47,7 +49,9 @@ __all__ = [
     "ShadertoyLocalError",
     "assemble_image_pass",
     "headless_context",
+    "iter_frames",
     "load_project",
+    "record",
     "render",
 ]
 

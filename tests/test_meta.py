@@ -10,8 +10,8 @@ import shadertoy_local
 
 EXPECTED = {
     "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input", "OutputError", "Pass",
-    "Project", "ProjectError", "ProjectRenderer", "RenderError", "Sampler", "ShaderCompileError", "ShaderSource",
-    "ShadertoyLocalError", "assemble_image_pass", "headless_context", "load_project", "render",
+    "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler", "ShaderCompileError", "ShaderSource",
+    "ShadertoyLocalError", "assemble_image_pass", "headless_context", "iter_frames", "load_project", "record", "render",
 }
 
 
