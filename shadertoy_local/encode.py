@@ -67,11 +67,14 @@ def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
             os.unlink(tmp)
 
 
-def write_png(path: str | os.PathLike[str], rgba: np.ndarray) -> Path:
-    """Write an (h, w, 4) uint8 image (row 0 on top) as an RGB PNG; the image pass's alpha is always 1."""
+def write_png(path: str | os.PathLike[str], rgba: np.ndarray, *, check: bool = True) -> Path:
+    """Write an (h, w, 4) uint8 image (row 0 on top) as an RGB PNG; the image pass's alpha is always 1.
+
+    `check=False` skips the destination checks (a caller writing many files checked the folder once).
+    """
     from PIL import Image
 
-    p = check_output_path(path, IMAGE_SUFFIXES)
+    p = check_output_path(path, IMAGE_SUFFIXES) if check else Path(path)
     image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB")
     atomic_write(p, lambda f: image.save(f, format="PNG"))
     return p

@@ -6,7 +6,7 @@ Warm-up frames j = 0..warmup-1 come first, not recorded, at iTime = start - (war
 renders (and discards) frames 0..A-1 after the warm-up, so frames A..B-1 are exactly those of the whole recording.
 
 The loop: draw frame k, start its readback into pixel buffer k % R (asynchronous on a GPU), then finish the
-readback of frame k-1 into a preallocated array and hand it to the encoder thread; arrays return to a free pool
+readback of frame k-R+1 into a preallocated array and hand it to the encoder thread; arrays return to a free pool
 when written, so the loop allocates nothing per frame and waits only when the encoder falls behind.
 """
 
@@ -112,8 +112,9 @@ class FrameSource:
         self.ctx, self.renderer, self.options = ctx, renderer, options
         w, h = options.size
         self.mouse = MouseState()
-        self.pbos = [ctx.buffer(reserve=w * h * 3) for _ in range(RING)]
-        self.arrays = [np.empty((h, w, 3), np.uint8) for _ in range(RING + 1)]
+        # RGBA: reading 4 components is the fast path (RGB readback is often converted on the CPU).
+        self.pbos = [ctx.buffer(reserve=w * h * 4) for _ in range(RING)]
+        self.arrays = [np.empty((h, w, 4), np.uint8) for _ in range(RING + 1)]
         self.free: queue.Queue[int] = queue.Queue()
         for i in range(len(self.arrays)):
             self.free.put(i)
@@ -152,7 +153,7 @@ class FrameSource:
         return out
 
     def frames(self, stop: Callable[[], bool]) -> Iterator[int]:
-        """Yield indices into `arrays` holding recorded frames in order (top row first after a flip)."""
+        """Yield indices into `arrays` holding recorded frames (RGBA, bottom row first) in order."""
         o = self.options
         for k in range(-o.warmup, o.recorded.start):
             self.draw(k)
@@ -162,9 +163,9 @@ class FrameSource:
                 break
             fbo = self.draw(k)
             slot = k % RING
-            fbo.read_into(self.pbos[slot], components=3, alignment=1)
+            fbo.read_into(self.pbos[slot], components=4, alignment=1)
             pending.append((k, slot))
-            if len(pending) > 1:
+            if len(pending) == RING:  # finish the oldest readback only when every pixel buffer is in flight
                 yield self._finish(pending.pop(0)[1])
         while pending:
             yield self._finish(pending.pop(0)[1])
@@ -258,7 +259,7 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
 
 def iter_frames(ctx: moderngl.Context, project: Project, options: RecordOptions, *,
                 glsl_version: str = "300es") -> Iterator[np.ndarray]:
-    """The recording's frames as (h, w, 3) uint8 arrays, top row first (each a fresh copy).
+    """The recording's frames as (h, w, 3) uint8 RGB arrays, top row first (each a fresh copy).
 
     Example:
         >>> for rgb in iter_frames(ctx, project, RecordOptions(frames=10, size=(64, 36))): ...  # doctest: +SKIP
@@ -267,7 +268,7 @@ def iter_frames(ctx: moderngl.Context, project: Project, options: RecordOptions,
     source = FrameSource(ctx, renderer, options)
     try:
         for index in source.frames(lambda: False):
-            yield source.arrays[index][::-1].copy()
+            yield source.arrays[index][::-1, :, :3].copy()
             source.free.put(index)
     finally:
         source.release()

@@ -1,9 +1,9 @@
 """Writers for frame sequences: videos through PyAV, animated images through Pillow, PNG sequences, raw RGB.
 
-Every writer takes (h, w, 3) uint8 frames, top row first, and a frame rate; `close()` always leaves a valid,
-playable file with the frames written so far (an interrupted recording is closed the same way). Files are
-written under a temporary name in the same folder and renamed into place by `close()`, so an existing file is
-only ever replaced by a complete new one, and only with `force`.
+Every writer takes (h, w, 4) uint8 RGBA frames (alpha is ignored), top row first, and a frame rate; `close()`
+always leaves a valid, playable file with the frames written so far (an interrupted recording is closed the same
+way). Files are written under a temporary name in the same folder and renamed into place by `close()`, so an
+existing file is only ever replaced by a complete new one, and only with `force`.
 
 Formats by extension: .mp4 and .mov (H.264, yuv420p), .webm (VP9), .mkv (H.264), .gif, .webp, .png/.apng
 (animated PNG), a PNG sequence (a path with a %d field, e.g. frames/%05d.png), and "-" for raw RGB on stdout.
@@ -99,7 +99,7 @@ class FrameWriter:
         self.path, self.size, self.fps = path, size, fps
         self.frames = 0
 
-    def write(self, rgb: np.ndarray) -> None:
+    def write(self, rgba: np.ndarray) -> None:
         raise NotImplementedError
 
     def close(self) -> None:
@@ -146,10 +146,10 @@ class VideoWriter(FrameWriter):
             self._file.discard()
             raise OutputError(f"{path}: cannot set up the {codec} encoder: {exc}") from None
 
-    def write(self, rgb: np.ndarray) -> None:
+    def write(self, rgba: np.ndarray) -> None:
         import av
 
-        frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
+        frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(rgba), format="rgba")
         frame.pts = self.frames
         try:
             for packet in self.stream.encode(frame):
@@ -181,10 +181,10 @@ class AnimatedImageWriter(FrameWriter):
         super().__init__(path, size, fps)
         self._images: list[Any] = []
 
-    def write(self, rgb: np.ndarray) -> None:
+    def write(self, rgba: np.ndarray) -> None:
         from PIL import Image
 
-        self._images.append(Image.fromarray(np.ascontiguousarray(rgb), "RGB"))
+        self._images.append(Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB"))
         self.frames += 1
 
     def durations_ms(self) -> list[float]:
@@ -219,12 +219,11 @@ class PngSequenceWriter(FrameWriter):
         super().__init__(path, size, fps)
         self.index = first_index
 
-    def write(self, rgb: np.ndarray) -> None:
+    def write(self, rgba: np.ndarray) -> None:
         from .encode import write_png
 
-        rgba = np.empty((*rgb.shape[:2], 4), np.uint8)  # write_png is the same writer `render` uses
-        rgba[..., :3] = rgb
-        write_png(sequence_path(self.path, self.index), rgba)
+        # The same PNG writer `render` uses, so frames are byte-identical; the folder was checked once up front.
+        write_png(sequence_path(self.path, self.index), rgba, check=False)
         self.index += 1
         self.frames += 1
 
@@ -239,9 +238,9 @@ class RawWriter(FrameWriter):
         super().__init__(path, size, fps)
         self.stream = stream or sys.stdout.buffer
 
-    def write(self, rgb: np.ndarray) -> None:
+    def write(self, rgba: np.ndarray) -> None:
         try:
-            self.stream.write(np.ascontiguousarray(rgb).tobytes())
+            self.stream.write(np.ascontiguousarray(rgba[..., :3]).tobytes())
         except BrokenPipeError:
             raise OutputError("stdout closed by the reader: stopping") from None
         self.frames += 1

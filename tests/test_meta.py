@@ -10,8 +10,9 @@ import shadertoy_local
 
 EXPECTED = {
     "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input", "OutputError", "Pass",
-    "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler", "ShaderCompileError", "ShaderSource",
-    "ShadertoyLocalError", "assemble_image_pass", "headless_context", "iter_frames", "load_project", "record", "render",
+    "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler", "ShaderCompileError",
+    "ShaderSource", "ShadertoyLocalError", "assemble_image_pass", "headless_context", "iter_frames", "load_project",
+    "record", "render",
 }
 
 
