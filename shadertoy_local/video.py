@@ -142,6 +142,10 @@ class VideoWriter(FrameWriter):
                 options.setdefault("crf", "32")
                 options["b"] = "0"  # constant quality
             self.stream.options = cast(Any, options)
+            if codec.startswith("libx264") and (os.cpu_count() or 1) >= 4:
+                # Frame threads scale with cores (H100 host, 16 cores: 77 fps at 1080p against 49-55 fps with
+                # libavcodec's default slice threads); on 2 cores slices are as fast (scripts/x264_threads.py).
+                self.stream.codec_context.thread_type = "FRAME"
         except av.FFmpegError as exc:
             self._file.discard()
             raise OutputError(f"{path}: cannot set up the {codec} encoder: {exc}") from None
