@@ -114,13 +114,10 @@ def options_for(size: tuple[int, int], frames: int) -> RecordOptions:
 
 
 def demo_source_expanded() -> str:
-    """The default demo with its #includes expanded (wgpu-shadertoy knows no includes), without #line lines."""
-    from shadertoy_local.source import LineMap, _Expander  # the tool's own include expansion
+    """The default demo with its #includes expanded (wgpu-shadertoy knows no includes)."""
+    from shadertoy_local.source import ShaderSource, expand_includes
 
-    path = Path(default_demo_path())
-    expander = _Expander([], LineMap())
-    expander.add(path.read_text(), str(path), path.resolve(), path.parent)
-    return "\n".join(line for line in expander.out if not line.startswith("#line")) + "\n"
+    return expand_includes(ShaderSource.from_file(default_demo_path()))
 
 
 # ---- the methods ------------------------------------------------------------------------------------------------

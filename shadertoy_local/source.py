@@ -336,6 +336,15 @@ class _Expander:
         self.add(text, display_path(found), real, real.parent)
 
 
+def expand_includes(source: ShaderSource, include_dirs: Sequence[str | os.PathLike[str]] = ()) -> str:
+    """The source with every #include expanded and no #line directives: one self-contained file, e.g. to paste
+    into shadertoy.com (which has no includes) or to hand to another tool."""
+    expander = _Expander([Path(d) for d in include_dirs], LineMap())
+    real = Path(source.path).resolve() if Path(source.path).is_file() else None
+    expander.add(source.text, source.path, real, source.base_dir)
+    return "\n".join(line for line in expander.out if not line.startswith("#line ")) + "\n"
+
+
 def assemble_pass(
     kind: str,
     source: ShaderSource,

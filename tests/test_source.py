@@ -156,3 +156,13 @@ def test_crlf_and_bom_are_handled(tmp_path):
     p.write_bytes(b"\xef\xbb\xbf// win\r\n" + MAIN.encode().replace(b"\n", b"\r\n"))
     src = assemble_image_pass(ShaderSource.from_file(p))
     assert "\r" not in src.fragment and "\ufeff" not in src.fragment
+
+
+def test_expand_includes_gives_one_self_contained_file(tmp_path):
+    from shadertoy_local.source import expand_includes
+
+    write(tmp_path / "lib" / "a.glsl", "float a;\n")
+    main = write(tmp_path / "main.glsl", '#include "lib/a.glsl"\n#include <sdf.glsl>\n' + MAIN)
+    text = expand_includes(ShaderSource.from_file(main))
+    assert "#include" not in text and "#line" not in text
+    assert text.index("float a;") < text.index("float sdSphere(") < text.index("void mainImage(")
