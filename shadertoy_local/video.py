@@ -217,22 +217,44 @@ class AnimatedImageWriter(FrameWriter):
 
 
 class PngSequenceWriter(FrameWriter):
-    """One PNG per frame, numbered by the frame's index in the whole recording (so parts join by name)."""
+    """One PNG per frame, numbered by the frame's index in the whole recording (so parts join by name).
+
+    PNG compression (zlib) runs on one core per file, so frames are compressed by a pool of threads, one per core
+    (zlib releases the GIL); `close()` waits for all of them and reports the first failure.
+    """
 
     def __init__(self, path: str, size: tuple[int, int], fps: float, first_index: int = 0) -> None:
         super().__init__(path, size, fps)
+        from concurrent.futures import ThreadPoolExecutor
+
         self.index = first_index
+        self._workers = max(1, min(8, os.cpu_count() or 1))
+        self._pool = ThreadPoolExecutor(max_workers=self._workers, thread_name_prefix="shadertoy-local-png")
+        self._pending: list[Any] = []
 
     def write(self, rgba: np.ndarray) -> None:
         from .encode import write_png
 
         # The same PNG writer `render` uses, so frames are byte-identical; the folder was checked once up front.
-        write_png(sequence_path(self.path, self.index), rgba, check=False)
+        # The caller reuses its array, so the worker gets its own copy.
+        self._pending.append(self._pool.submit(write_png, sequence_path(self.path, self.index), rgba.copy(),
+                                               check=False))
+        self._pending = [f for f in self._pending if not f.done() or f.exception()]
+        self._raise_failures()
+        if len(self._pending) > 2 * self._workers:  # bound the frames held in memory
+            self._pending[0].result()
         self.index += 1
         self.frames += 1
 
+    def _raise_failures(self) -> None:
+        for f in self._pending:
+            error = f.exception() if f.done() else None
+            if error is not None:
+                raise error
+
     def close(self) -> None:
-        pass
+        self._pool.shutdown(wait=True)
+        self._raise_failures()
 
 
 class RawWriter(FrameWriter):
