@@ -4,12 +4,12 @@
 #   ./dev.sh test   install what is missing (with the test tools), then run ruff, mypy and the test suite
 # System packages it installs when missing (apt-get, with sudo when not root):
 #   libegl1 libegl-mesa0 libgl1-mesa-dri (headless OpenGL through EGL on Mesa llvmpipe),
-#   xvfb xdotool (window tests), python3-venv.
+#   xvfb xdotool (window tests), chromium (the snapshot report is checked in a headless browser), python3-venv.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 need_apt=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xdotool; do
+for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xdotool chromium; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 python3 -c "import ensurepip" >/dev/null 2>&1 || need_apt+=(python3-venv)

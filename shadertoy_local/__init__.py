@@ -10,6 +10,7 @@ Example:
 
 __version__ = "0.1.0"
 
+from .comparison import ComparisonResult, compare
 from .diagnostics import Diagnostic
 from .errors import (
     ContextError,
@@ -30,6 +31,7 @@ from .renderer import ImageRenderer
 from .source import ShaderSource, assemble_image_pass
 
 __all__ = [
+    "ComparisonResult",
     "ContextError",
     "Diagnostic",
     "FrameState",
@@ -48,6 +50,7 @@ __all__ = [
     "ShaderSource",
     "ShadertoyLocalError",
     "assemble_image_pass",
+    "compare",
     "headless_context",
     "iter_frames",
     "load_project",

@@ -273,6 +273,17 @@ def build_parser() -> argparse.ArgumentParser:
     cat.add_argument("--force", action="store_true", help="overwrite an existing output")
     cat.set_defaults(func=_cmd_concat)
 
+    cmp = sub.add_parser("compare", help="compare two images with a tolerance (exit 0 within it, 1 beyond it)")
+    cmp.add_argument("expected", metavar="A.png")
+    cmp.add_argument("actual", metavar="B.png")
+    cmp.add_argument("--diff", metavar="OUT.png", help="write an amplified diff image (heat map)")
+    cmp.add_argument("--tolerance", type=_frame, default=2, metavar="N",
+                     help="largest channel difference (0-255) a pixel may have (default 2)")
+    cmp.add_argument("--max-fraction", type=_finite_float, default=0.001, metavar="F",
+                     help="largest share of pixels beyond the tolerance (default 0.001 = 0.1%%)")
+    cmp.add_argument("--min-psnr", type=_finite_float, metavar="DB", help="smallest PSNR in dB")
+    cmp.set_defaults(func=_cmd_compare)
+
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
     return parser
@@ -388,6 +399,23 @@ def _cmd_concat(args: argparse.Namespace) -> int:
     frames = concat_videos([Path(p) for p in args.parts], Path(args.output))
     print(f"wrote {args.output}: {frames} frames from {len(args.parts)} parts")
     return EXIT_OK
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .comparison import compare, diff_image, load_rgb
+    from .encode import IMAGE_SUFFIXES, check_output_path, write_png
+
+    diff_path = check_output_path(args.diff, IMAGE_SUFFIXES) if args.diff else None
+    a, b = load_rgb(args.expected), load_rgb(args.actual)
+    result = compare(a, b, tolerance=args.tolerance, max_fraction=args.max_fraction, min_psnr=args.min_psnr)
+    if diff_path is not None:
+        heat = diff_image(a, b, args.tolerance)
+        rgba = np.concatenate([heat, np.full((*heat.shape[:2], 1), 255, np.uint8)], axis=-1)
+        write_png(diff_path, rgba)
+    print(f"{'match' if result.passed else 'differ'}: {result.summary()}")
+    return EXIT_OK if result.passed else EXIT_COMPILE
 
 
 def _cmd_info(args: argparse.Namespace) -> int:

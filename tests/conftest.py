@@ -57,3 +57,6 @@ def xvfb():
     yield display
     proc.terminate()
     proc.wait(timeout=10)
+
+
+pytest_plugins = ["pytester"]  # tests of the shader_snapshot plugin run pytest inside pytest

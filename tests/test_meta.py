@@ -9,10 +9,10 @@ import sys
 import shadertoy_local
 
 EXPECTED = {
-    "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input", "OutputError", "Pass",
-    "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler", "ShaderCompileError",
-    "ShaderSource", "ShadertoyLocalError", "assemble_image_pass", "headless_context", "iter_frames", "load_project",
-    "record", "render",
+    "ComparisonResult", "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input",
+    "OutputError", "Pass", "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler",
+    "ShaderCompileError", "ShaderSource", "ShadertoyLocalError", "assemble_image_pass", "compare",
+    "headless_context", "iter_frames", "load_project", "record", "render",
 }
 
 
