@@ -190,7 +190,7 @@ body {{ font: 14px sans-serif; background: #1e1e1e; color: #ddd; margin: 2em; }}
 .case {{ margin-bottom: 2em; }} .fail h2 {{ color: #f66; }} .pass h2 {{ color: #6c6; }}
 .row {{ display: flex; gap: 1em; align-items: flex-start; }} figure {{ margin: 0; }}
 img {{ image-rendering: pixelated; border: 1px solid #444; max-width: 480px; }}
-.blink img.a {{ animation: blink 1s steps(1) infinite; }}
+.blink img.b {{ animation: blink 1s steps(1) infinite; opacity: 1 !important; }}
 @keyframes blink {{ 50% {{ opacity: 0; }} }}
 .stack {{ position: relative; }} .stack img.b {{ position: absolute; left: 0; top: 0; }}
 </style></head>
@@ -199,6 +199,9 @@ img {{ image-rendering: pixelated; border: 1px solid #444; max-width: 480px; }}
 <script>
 for (const s of document.querySelectorAll("input.mix")) {{
   s.addEventListener("input", () => {{ s.closest(".case").querySelector("img.b").style.opacity = s.value / 100; }});
+}}
+for (const b of document.querySelectorAll("input.blinker")) {{
+  b.addEventListener("change", () => b.closest(".case").querySelector(".stack").classList.toggle("blink", b.checked));
 }}
 window.addEventListener("load", () => {{
   const imgs = [...document.images];
@@ -213,7 +216,8 @@ _CASE = """<div class="case {cls}"><h2>{name}: {status}</h2><p>{summary}</p>
 <figure><figcaption>expected</figcaption><img alt="expected" src="{expected}"></figure>
 <figure><figcaption>actual</figcaption><img alt="actual" src="{actual}"></figure>
 <figure><figcaption>diff</figcaption><img alt="diff" src="{diff}"></figure>
-<figure><figcaption>expected / actual: <input class="mix" type="range" min="0" max="100" value="50"></figcaption>
+<figure><figcaption>expected / actual: <input class="mix" type="range" min="0" max="100" value="50">
+<label><input class="blinker" type="checkbox"> blink</label></figcaption>
 <div class="stack"><img class="a" alt="expected" src="{expected}"><img class="b" alt="actual" src="{actual}"
 style="opacity: 0.5"></div></figure>
 </div></div>"""

@@ -128,6 +128,7 @@ def test_html_report_loads_three_images_per_test_in_a_browser(pytester, tmp_path
     pytester.runpytest(f"--shader-snapshot-report={report}").assert_outcomes(failed=1)
     text = report.read_text()
     assert text.count('alt="expected"') == 2 and 'alt="diff"' in text and 'class="mix"' in text
+    assert 'class="blinker"' in text
     browser = shutil.which("chromium") or shutil.which("chromium-browser")
     assert browser, "chromium is missing: apt-get install chromium (./dev.sh test does it)"
     flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
