@@ -35,7 +35,7 @@ controls (Ctrl + key, so that shaders keep every plain key):
   Ctrl+Q  quit (or close the window)
 mouse: left button drives iMouse as on shadertoy.com"""
 
-ERROR_BORDER = (0.9, 0.1, 0.1)
+ERROR_BORDER = (230 / 255, 26 / 255, 26 / 255)  # exact in 8 bits, so tests can look for it
 TITLE_INTERVAL_S = 0.5
 
 
@@ -360,6 +360,8 @@ class LiveWindow:
         trace = self._trace(tick, state, target) if self.options.trace_pixels and renderer else None
         if self.reloader.failed or renderer is None:
             self._draw_error_border(size)
+        if trace is not None:  # what the window shows at its bottom-left corner (the error border lands there)
+            trace["screen_corner"] = list(screen.read(viewport=(0, 0, 1, 1), components=3))
         glfw.swap_buffers(self.window)
         if trace is not None:  # after the swap: this frame has been presented
             self.events.emit("frame", **trace, draw_ms=round((time.perf_counter() - started) * 1e3, 3))

@@ -142,6 +142,8 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
                           since=mark)
     assert error["diagnostics"][0]["line"] == 3
 
+    bordered = proc.frame_after(proc.mark())
+    assert bordered["screen_corner"] == [230, 26, 26], "the thin red border while the last reload failed"
     time.sleep(0.6)  # the title is refreshed twice a second
     title = subprocess.run(["xdotool", "getwindowname", proc.window_id], capture_output=True, text=True,
                            env={**os.environ, "DISPLAY": proc.display}, check=True).stdout
@@ -149,7 +151,8 @@ def test_broken_save_keeps_last_good_program_and_reports_the_right_line(live, tm
 
     mark = proc.mark()
     save_in_place(tmp_path / "inc.glsl", "// fixed\n")
-    proc.wait_for(shows(3), since=mark)
+    fixed = proc.wait_for(shows(3), since=mark)
+    assert fixed["screen_corner"] != [230, 26, 26], "the border goes with the error"
     assert proc.proc.poll() is None
 
 
