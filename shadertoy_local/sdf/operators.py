@@ -1,0 +1,30 @@
+"""Float64 twins of shaders/sdf/operators.glsl: element-wise on arrays of distances."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import Array, ArrayLike
+
+
+def opUnion(d1: ArrayLike, d2: ArrayLike) -> Array:
+    """Union of two shapes: min(d1, d2)."""
+    return np.minimum(np.asarray(d1, dtype=np.float64), np.asarray(d2, dtype=np.float64))
+
+
+def opSubtraction(d1: ArrayLike, d2: ArrayLike) -> Array:
+    """The shape of d2 with the shape of d1 cut away: max(-d1, d2)."""
+    return np.maximum(-np.asarray(d1, dtype=np.float64), np.asarray(d2, dtype=np.float64))
+
+
+def opIntersection(d1: ArrayLike, d2: ArrayLike) -> Array:
+    """Intersection of two shapes: max(d1, d2)."""
+    return np.maximum(np.asarray(d1, dtype=np.float64), np.asarray(d2, dtype=np.float64))
+
+
+def opSmoothUnion(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
+    """Quadratic smooth minimum with blend width k (min(d1, d2) where |d1 - d2| >= k)."""
+    a = np.asarray(d1, dtype=np.float64)
+    b = np.asarray(d2, dtype=np.float64)
+    h = np.maximum(k - np.abs(a - b), 0.0)
+    return np.minimum(a, b) - 0.25 * h * h / max(k, 1e-20)
