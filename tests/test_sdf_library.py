@@ -49,10 +49,17 @@ CASES: list[tuple[str, str, tuple, str]] = [
     ("sdInfiniteCone", "sdInfiniteCone", (A30,), "exact"),
     ("sdCappedCone", "sdCappedCone", (0.7, 0.8, 0.3), "exact"),
     ("sdRoundCone", "sdRoundCone", (0.5, 0.2, 1.0), "exact"),
+    ("sdCappedCone(a,b)", "sdCappedCone", ((-0.4, -0.6, 0.1), (0.5, 0.6, -0.3), 0.5, 0.2), "exact"),
+    ("sdRoundCone(a,b)", "sdRoundCone", ((-0.3, -0.6, 0.1), (0.4, 0.5, -0.2), 0.45, 0.2), "exact"),
     ("sdSolidAngle", "sdSolidAngle", (A50, 1.1), "exact"),
     ("sdSolidAngle(wide)", "sdSolidAngle", (A120, 1.0), "exact"),
     ("sdCutSphere", "sdCutSphere", (0.9, 0.3), "exact"),
     ("sdCutSphere(low)", "sdCutSphere", (0.9, -0.4), "exact"),
+    ("sdCutHollowSphere", "sdCutHollowSphere", (0.9, 0.4, 0.08), "exact"),
+    ("sdCutHollowSphere(low)", "sdCutHollowSphere", (0.9, -0.3, 0.1), "exact"),
+    ("sdDeathStar", "sdDeathStar", (1.0, 0.8, 0.9), "exact"),
+    ("sdVesicaSegment", "sdVesicaSegment", ((-0.6, -0.5, 0.2), (0.5, 0.7, -0.3), 0.35), "exact"),
+    ("sdRhombus", "sdRhombus", (0.9, 0.6, 0.15, 0.1), "exact"),
     ("sdHexPrism", "sdHexPrism", ((0.6, 0.5),), "exact"),
     ("sdTriPrism", "sdTriPrism", ((0.9, 0.5),), "bound"),
     ("sdOctahedron", "sdOctahedron", (1.0,), "exact"),
@@ -68,6 +75,9 @@ CASES: list[tuple[str, str, tuple, str]] = [
     ("opSubtraction", "opSubtraction", (), "op"),
     ("opIntersection", "opIntersection", (), "op"),
     ("opSmoothUnion", "opSmoothUnion", (0.6,), "op"),
+    ("opXor", "opXor", (), "op"),
+    ("opSmoothSubtraction", "opSmoothSubtraction", (0.6,), "op"),
+    ("opSmoothIntersection", "opSmoothIntersection", (0.6,), "op"),
 ]
 
 
@@ -275,6 +285,37 @@ def test_known_values():
     p = random_points(500).astype(np.float64)
     np.testing.assert_allclose(sdf.sdCappedCylinder(p, (0.0, -0.8, 0.0), (0.0, 0.8, 0.0), 0.5),
                                sdf.sdCappedCylinder(p, 0.8, 0.5), atol=1e-12)
+    # and so do the two forms of the capped cone (ra at a, rb at b) and of the round cone (r1 at a, r2 at b)
+    np.testing.assert_allclose(sdf.sdCappedCone(p, (0.0, -0.7, 0.0), (0.0, 0.7, 0.0), 0.8, 0.3),
+                               sdf.sdCappedCone(p, 0.7, 0.8, 0.3), atol=1e-12)
+    np.testing.assert_allclose(sdf.sdRoundCone(p, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 0.5, 0.2),
+                               sdf.sdRoundCone(p, 0.5, 0.2, 1.0), atol=1e-12)
+    # the hollow sphere is a bowl open at the top: shell of thickness 2t, rim at y = h
+    w = math.sqrt(0.9**2 - 0.4**2)
+    np.testing.assert_allclose(sdf.sdCutHollowSphere(np.array([[0.0, -0.9, 0.0], [w, 0.4, 0.0], [0.0, 0.0, 0.0],
+                                                               [0.0, 0.9, 0.0]]), 0.9, 0.4, 0.08),
+                               [-0.08, -0.08, 0.82, math.hypot(w, 0.5) - 0.08], atol=1e-12)
+    # the death star: ra at the origin, rb carved out at (d, 0, 0)
+    np.testing.assert_allclose(sdf.sdDeathStar(np.array([[-1.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.0, 0.0]]),
+                                               1.0, 0.8, 0.9), [0.0, 0.0, -0.1], atol=1e-12)
+    # the vesica: tips at a and b, half width w at the middle
+    a, b = np.array([-0.6, -0.5, 0.2]), np.array([0.5, 0.7, -0.3])
+    side = np.cross(b - a, (0.0, 0.0, 1.0))
+    mid_rim = 0.5 * (a + b) + 0.35 * side / np.linalg.norm(side)
+    np.testing.assert_allclose(sdf.sdVesicaSegment(np.stack([a, b, mid_rim]), a, b, 0.35), 0.0, atol=1e-12)
+    # the rhombus: half diagonals la along x and lb along z, grown by ra; half height h along y
+    np.testing.assert_allclose(sdf.sdRhombus(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -0.7], [0.0, 0.15, 0.0]]),
+                                             0.9, 0.6, 0.15, 0.1), 0.0, atol=1e-12)
+    # operators: xor, and the smooth forms agree with the sharp ones away from the blend band (and k/4 inside it)
+    d1, d2 = np.array([-1.0, -1.0, 0.5, 2.0]), np.array([-1.0, 2.0, -0.3, 1.0])
+    np.testing.assert_allclose(sdf.opXor(d1, d2), [1.0, -1.0, -0.3, 1.0], atol=1e-12)
+    far = [0, 1, 3]  # where |(-d1) - d2| >= k
+    np.testing.assert_allclose(sdf.opSmoothSubtraction(d1[far], d2[far], 0.5), sdf.opSubtraction(d1[far], d2[far]),
+                               atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothIntersection(d1[1:], d2[1:], 0.5), sdf.opIntersection(d1[1:], d2[1:]),
+                               atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothIntersection(0.2, 0.2, 0.6), 0.35, atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothSubtraction(-0.2, 0.2, 0.6), 0.35, atol=1e-12)
 
 
 def test_twin_rejects_bad_shapes():

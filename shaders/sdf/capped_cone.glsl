@@ -1,7 +1,7 @@
-// sdCappedCone: frustum around y between y = -h (radius r1) and y = h (radius r2).
-// float sdCappedCone(vec3 p, float h, float r1, float r2)
-// Exact: in the (radial, y) half plane, the distance to the nearest of the bottom, slant
-// and top segments of the profile, negative inside.
+// sdCappedCone: frustum around y between y = -h (radius r1) and y = h (radius r2),
+// float sdCappedCone(vec3 p, float h, float r1, float r2); or from a (radius ra) to b (radius rb),
+// float sdCappedCone(vec3 p, vec3 a, vec3 b, float ra, float rb) (a != b).
+// Exact: in the (radial, axial) half plane, the nearest of the bottom, slant and top segments.
 #ifndef SDF_CAPPED_CONE_GLSL
 #define SDF_CAPPED_CONE_GLSL
 
@@ -17,6 +17,18 @@ float sdCappedCone(vec3 p, float h, float r1, float r2)
     float radius_here = mix(r1, r2, (q.y + h) / (2.0 * h));
     bool inside = abs(q.y) < h && q.x < radius_here;
     return inside ? -d : d;
+}
+
+float sdCappedCone(vec3 p, vec3 a, vec3 b, float ra, float rb)
+{
+    vec3 axis = b - a;
+    float len = length(axis);
+    vec3 u = axis / len;
+    vec3 ap = p - a;
+    float t = dot(ap, u);                      // position along the axis, 0 at a
+    float radial = length(ap - u * t);
+    // the same profile in the axis frame: radius ra at -len/2, rb at len/2
+    return sdCappedCone(vec3(radial, t - 0.5 * len, 0.0), 0.5 * len, ra, rb);
 }
 
 #endif

@@ -1,7 +1,7 @@
-// Boolean operators on distances: opUnion, opSubtraction (d2 minus d1), opIntersection,
-// opSmoothUnion(d1, d2, k) with blend width k. All are bounds, not exact: min is exact
-// outside but not inside, max underestimates near edges, and the smooth union is
-// 1-Lipschitz (a convex blend of both gradients) and lies below min(d1, d2).
+// Boolean operators on distances: opUnion, opSubtraction (d2 minus d1), opIntersection, opXor, and the
+// quadratic blends opSmoothUnion, opSmoothSubtraction, opSmoothIntersection(d1, d2, k), blend width k.
+// All are bounds, not exact: each is 1-Lipschitz when d1 and d2 are, so never above the distance to its
+// own zero set; min is exact outside only, max underestimates near edges, the blends move the surface.
 #ifndef SDF_OPERATORS_GLSL
 #define SDF_OPERATORS_GLSL
 
@@ -27,6 +27,26 @@ float opSmoothUnion(float d1, float d2, float k)
 {
     float h = max(k - abs(d1 - d2), 0.0);      // overlap of the two blend bands
     return min(d1, d2) - 0.25 * h * h / max(k, 1e-20);
+}
+
+// Either shape but not both: the union with the intersection cut away.
+float opXor(float d1, float d2)
+{
+    return max(min(d1, d2), -max(d1, d2));
+}
+
+// Quadratic smooth maximum of -d1 and d2 (d2 minus d1): up to k/4 above opSubtraction.
+float opSmoothSubtraction(float d1, float d2, float k)
+{
+    float h = max(k - abs(d1 + d2), 0.0);      // |(-d1) - d2|
+    return max(-d1, d2) + 0.25 * h * h / max(k, 1e-20);
+}
+
+// Quadratic smooth maximum: equal to max(d1, d2) where |d1 - d2| >= k, up to k/4 above it.
+float opSmoothIntersection(float d1, float d2, float k)
+{
+    float h = max(k - abs(d1 - d2), 0.0);
+    return max(d1, d2) + 0.25 * h * h / max(k, 1e-20);
 }
 
 #endif

@@ -1,7 +1,7 @@
-// sdRoundCone: the convex hull of a sphere of radius r1 at the origin and one of radius r2 at
-// (0, h, 0). float sdRoundCone(vec3 p, float r1, float r2, float h), needs |r1 - r2| < h.
-// Exact: in the (radial, y) half plane the profile is two circles joined by their common
-// tangent; project on the tangent direction to pick the nearest piece.
+// sdRoundCone: the convex hull of a sphere of radius r1 at the origin and one of radius r2 at (0, h, 0),
+// float sdRoundCone(vec3 p, float r1, float r2, float h); or of r1 at a and r2 at b,
+// float sdRoundCone(vec3 p, vec3 a, vec3 b, float r1, float r2). Both need |r1 - r2| < h = |b - a|.
+// Exact: in the (radial, axial) half plane, two circles and their common tangent; the nearest piece.
 #ifndef SDF_ROUND_CONE_GLSL
 #define SDF_ROUND_CONE_GLSL
 
@@ -14,6 +14,16 @@ float sdRoundCone(vec3 p, float r1, float r2, float h)
     if (along < 0.0) return length(q) - r1;
     if (along > na * h) return length(q - vec2(0.0, h)) - r2;
     return dot(q, vec2(na, nb)) - r1;
+}
+
+float sdRoundCone(vec3 p, vec3 a, vec3 b, float r1, float r2)
+{
+    vec3 axis = b - a;
+    float len = length(axis);
+    vec3 u = axis / len;
+    vec3 ap = p - a;
+    float t = dot(ap, u);                      // position along the axis, 0 at a
+    return sdRoundCone(vec3(length(ap - u * t), t, 0.0), r1, r2, len);
 }
 
 #endif

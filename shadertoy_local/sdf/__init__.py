@@ -11,7 +11,15 @@ Example:
     array([1.])
 """
 
-from .operators import opIntersection, opSmoothUnion, opSubtraction, opUnion
+from .operators import (
+    opIntersection,
+    opSmoothIntersection,
+    opSmoothSubtraction,
+    opSmoothUnion,
+    opSubtraction,
+    opUnion,
+    opXor,
+)
 from .planar import sdBox2D, sdCircle, sdSegment
 from .primitives import (
     sdBox,
@@ -21,8 +29,10 @@ from .primitives import (
     sdCappedTorus,
     sdCapsule,
     sdCone,
+    sdCutHollowSphere,
     sdCutSphere,
     sdCylinder,
+    sdDeathStar,
     sdEllipsoid,
     sdHexPrism,
     sdInfiniteCone,
@@ -31,6 +41,7 @@ from .primitives import (
     sdOctahedronBound,
     sdPlane,
     sdPyramid,
+    sdRhombus,
     sdRoundBox,
     sdRoundCone,
     sdRoundedCylinder,
@@ -39,15 +50,19 @@ from .primitives import (
     sdTorus,
     sdTriPrism,
     sdVerticalCapsule,
+    sdVesicaSegment,
     udQuad,
     udTriangle,
 )
 
 __all__ = [
     "opIntersection",
+    "opSmoothIntersection",
+    "opSmoothSubtraction",
     "opSmoothUnion",
     "opSubtraction",
     "opUnion",
+    "opXor",
     "sdBox",
     "sdBox2D",
     "sdBoxFrame",
@@ -57,8 +72,10 @@ __all__ = [
     "sdCapsule",
     "sdCircle",
     "sdCone",
+    "sdCutHollowSphere",
     "sdCutSphere",
     "sdCylinder",
+    "sdDeathStar",
     "sdEllipsoid",
     "sdHexPrism",
     "sdInfiniteCone",
@@ -67,6 +84,7 @@ __all__ = [
     "sdOctahedronBound",
     "sdPlane",
     "sdPyramid",
+    "sdRhombus",
     "sdRoundBox",
     "sdRoundCone",
     "sdRoundedCylinder",
@@ -76,6 +94,7 @@ __all__ = [
     "sdTorus",
     "sdTriPrism",
     "sdVerticalCapsule",
+    "sdVesicaSegment",
     "udQuad",
     "udTriangle",
 ]

@@ -28,3 +28,26 @@ def opSmoothUnion(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
     b = np.asarray(d2, dtype=np.float64)
     h = np.maximum(k - np.abs(a - b), 0.0)
     return np.minimum(a, b) - 0.25 * h * h / max(k, 1e-20)
+
+
+def opXor(d1: ArrayLike, d2: ArrayLike) -> Array:
+    """Either shape but not both: max(min(d1, d2), -max(d1, d2))."""
+    a = np.asarray(d1, dtype=np.float64)
+    b = np.asarray(d2, dtype=np.float64)
+    return np.maximum(np.minimum(a, b), -np.maximum(a, b))
+
+
+def opSmoothSubtraction(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
+    """Quadratic smooth maximum of -d1 and d2 (d2 minus d1), up to k/4 above opSubtraction."""
+    a = -np.asarray(d1, dtype=np.float64)
+    b = np.asarray(d2, dtype=np.float64)
+    h = np.maximum(k - np.abs(a - b), 0.0)
+    return np.maximum(a, b) + 0.25 * h * h / max(k, 1e-20)
+
+
+def opSmoothIntersection(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
+    """Quadratic smooth maximum with blend width k (max(d1, d2) where |d1 - d2| >= k)."""
+    a = np.asarray(d1, dtype=np.float64)
+    b = np.asarray(d2, dtype=np.float64)
+    h = np.maximum(k - np.abs(a - b), 0.0)
+    return np.maximum(a, b) + 0.25 * h * h / max(k, 1e-20)

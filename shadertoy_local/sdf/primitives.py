@@ -152,26 +152,66 @@ def sdInfiniteCone(p: ArrayLike, c: Vec) -> Array:
     return np.where(q[:, 0] * cc[1] - q[:, 1] * cc[0] < 0.0, -d, d)
 
 
-def sdCappedCone(p: ArrayLike, h: float, r1: float, r2: float) -> Array:
-    """Frustum along y: radius r1 at y = -h, r2 at y = h (exact)."""
-    q3 = points(p, 3)
-    q = np.stack([_radial(q3), q3[:, 1]], axis=1)
+def _axis_frame(q: Array, a: Vec, b: Vec) -> tuple[Array, Array, float]:
+    """(distance to the axis a-b, position along it from a, its length) for points q (N, 3)."""
+    aa = vec(a, 3)
+    axis = vec(b, 3) - aa
+    ln = float(np.sqrt(axis @ axis))
+    u = axis / ln
+    ap = q - aa
+    t = ap @ u
+    return length(ap - t[:, None] * u), t, ln
+
+
+def _capped_cone_y(q: Array, h: float, r1: float, r2: float) -> Array:
+    q2 = np.stack([_radial(q), q[:, 1]], axis=1)
     lo, hi = (r1, -h), (r2, h)
-    d = np.minimum.reduce([_seg2(q, lo, hi), _seg2(q, (0.0, -h), lo), _seg2(q, (0.0, h), hi)])
-    radius_here = r1 + (r2 - r1) * (q[:, 1] + h) / (2.0 * h)
-    inside = (np.abs(q[:, 1]) < h) & (q[:, 0] < radius_here)
+    d = np.minimum.reduce([_seg2(q2, lo, hi), _seg2(q2, (0.0, -h), lo), _seg2(q2, (0.0, h), hi)])
+    radius_here = r1 + (r2 - r1) * (q2[:, 1] + h) / (2.0 * h)
+    inside = (np.abs(q2[:, 1]) < h) & (q2[:, 0] < radius_here)
     return np.where(inside, -d, d)
 
 
-def sdRoundCone(p: ArrayLike, r1: float, r2: float, h: float) -> Array:
-    """Hull of spheres r1 at the origin and r2 at (0, h, 0), |r1 - r2| < h (exact)."""
-    q3 = points(p, 3)
-    x, y = _radial(q3), q3[:, 1]
+@overload
+def sdCappedCone(p: ArrayLike, h: float, r1: float, r2: float, /) -> Array: ...
+@overload
+def sdCappedCone(p: ArrayLike, a: Vec, b: Vec, ra: float, rb: float, /) -> Array: ...
+def sdCappedCone(p: ArrayLike, *args: float | Vec) -> Array:  # noqa: E302
+    """Frustum: (p, h, r1, r2) along y, r1 at y = -h, r2 at y = h; or (p, a, b, ra, rb), ra at a, rb at b (exact)."""
+    q = points(p, 3)
+    if len(args) == 3:
+        h, r1, r2 = (float(x) for x in args)  # type: ignore[arg-type]
+        return _capped_cone_y(q, h, r1, r2)
+    if len(args) == 4:
+        radial, t, ln = _axis_frame(q, args[0], args[1])  # type: ignore[arg-type]
+        local = np.stack([radial, t - 0.5 * ln, np.zeros_like(t)], axis=1)
+        return _capped_cone_y(local, 0.5 * ln, float(args[2]), float(args[3]))  # type: ignore[arg-type]
+    raise TypeError(f"sdCappedCone takes (p, h, r1, r2) or (p, a, b, ra, rb), got {len(args) + 1} arguments")
+
+
+def _round_cone_y(x: Array, y: Array, r1: float, r2: float, h: float) -> Array:
     nb = (r1 - r2) / h
     na = float(np.sqrt(1.0 - nb * nb))
     along = -nb * x + na * y
     return np.where(along < 0.0, np.hypot(x, y) - r1,
                     np.where(along > na * h, np.hypot(x, y - h) - r2, na * x + nb * y - r1))
+
+
+@overload
+def sdRoundCone(p: ArrayLike, r1: float, r2: float, h: float, /) -> Array: ...
+@overload
+def sdRoundCone(p: ArrayLike, a: Vec, b: Vec, r1: float, r2: float, /) -> Array: ...
+def sdRoundCone(p: ArrayLike, *args: float | Vec) -> Array:  # noqa: E302
+    """Hull of spheres: (p, r1, r2, h), r1 at the origin and r2 at (0, h, 0); or (p, a, b, r1, r2), r1 at a and
+    r2 at b. Needs |r1 - r2| < h = |b - a| (exact)."""
+    q = points(p, 3)
+    if len(args) == 3:
+        r1, r2, h = (float(x) for x in args)  # type: ignore[arg-type]
+        return _round_cone_y(_radial(q), q[:, 1], r1, r2, h)
+    if len(args) == 4:
+        radial, t, ln = _axis_frame(q, args[0], args[1])  # type: ignore[arg-type]
+        return _round_cone_y(radial, t, float(args[2]), float(args[3]), ln)  # type: ignore[arg-type]
+    raise TypeError(f"sdRoundCone takes (p, r1, r2, h) or (p, a, b, r1, r2), got {len(args) + 1} arguments")
 
 
 def sdSolidAngle(p: ArrayLike, c: Vec, ra: float) -> Array:
@@ -196,6 +236,57 @@ def sdCutSphere(p: ArrayLike, r: float, h: float) -> Array:
     on_disc = (y < h) & (x <= w)
     out = np.where(on_cap, ln - r, np.where(on_disc, h - y, np.hypot(x - w, y - h)))
     return np.where(inner <= 0.0, inner, out)
+
+
+def sdCutHollowSphere(p: ArrayLike, r: float, h: float, t: float) -> Array:
+    """Shell of radius r, thickness 2t, the part above y = h cut away (a bowl open at the top), -r < h < r (exact)."""
+    q3 = points(p, 3)
+    x, y = _radial(q3), q3[:, 1]
+    w = float(np.sqrt(r * r - h * h))
+    past_rim = w * y - h * x > 0.0
+    return np.where(past_rim, np.hypot(x - w, y - h), np.abs(np.hypot(x, y) - r)) - t
+
+
+def sdDeathStar(p: ArrayLike, ra: float, rb: float, d: float) -> Array:
+    """Sphere ra at the origin minus sphere rb at (d, 0, 0); the spheres must cross, |ra - rb| < d < ra + rb (exact)."""
+    q3 = points(p, 3)
+    x, y = q3[:, 0], np.hypot(q3[:, 1], q3[:, 2])
+    rx = (ra * ra - rb * rb + d * d) / (2.0 * d)
+    ry = float(np.sqrt(max(ra * ra - rx * rx, 0.0)))
+    to_rim = np.hypot(x - rx, y - ry)
+    la = np.hypot(x, y)
+    lb = np.hypot(x - d, y)
+    da = np.where(rx * y - ry * x > 0.0, np.abs(la - ra), to_rim)
+    db = np.where((rx - d) * y - ry * (x - d) > 0.0, np.abs(lb - rb), to_rim)
+    dist = np.minimum(da, db)
+    return np.where((la < ra) & (lb > rb), -dist, dist)
+
+
+def sdVesicaSegment(p: ArrayLike, a: Vec, b: Vec, w: float) -> Array:
+    """Vesica with tips at a and b, half width w at the middle, revolved around a-b, 0 < w <= |b - a| / 2 (exact)."""
+    q = points(p, 3)
+    aa, bb = vec(a, 3), vec(b, 3)
+    axis = bb - aa
+    half_len = 0.5 * float(np.sqrt(axis @ axis))
+    u = axis / (2.0 * half_len)
+    mp = q - 0.5 * (aa + bb)
+    s = mp @ u
+    t = np.abs(s)
+    rho = length(mp - s[:, None] * u)
+    c = (half_len * half_len - w * w) / (2.0 * w)
+    big_r = c + w
+    lc = np.hypot(t, rho + c)
+    on_arc = (rho + c) * big_r >= c * lc
+    return np.where(on_arc, lc - big_r, np.hypot(t - half_len, rho))
+
+
+def sdRhombus(p: ArrayLike, la: float, lb: float, h: float, ra: float) -> Array:
+    """Rhombus in xz, half diagonals la (x) and lb (z), grown by ra, half height h along y (exact)."""
+    q3 = points(p, 3)
+    q = np.abs(q3[:, [0, 2]])
+    d2 = _seg2(q, (la, 0.0), (0.0, lb))
+    d2 = np.where(q[:, 0] * lb + q[:, 1] * la < la * lb, -d2, d2)
+    return box_excess(np.stack([d2 - ra, np.abs(q3[:, 1]) - h], axis=1))
 
 
 def sdHexPrism(p: ArrayLike, h: Vec) -> Array:
