@@ -306,16 +306,18 @@ def test_known_values():
     # the rhombus: half diagonals la along x and lb along z, grown by ra; half height h along y
     np.testing.assert_allclose(sdf.sdRhombus(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -0.7], [0.0, 0.15, 0.0]]),
                                              0.9, 0.6, 0.15, 0.1), 0.0, atol=1e-12)
-    # operators: xor, and the smooth forms agree with the sharp ones away from the blend band (and k/4 inside it)
+    # operators: xor, and the smooth forms agree with the sharp ones away from the blend band |d1 - d2| < 4k
+    # (and move the surface by k where d1 = d2)
     d1, d2 = np.array([-1.0, -1.0, 0.5, 2.0]), np.array([-1.0, 2.0, -0.3, 1.0])
     np.testing.assert_allclose(sdf.opXor(d1, d2), [1.0, -1.0, -0.3, 1.0], atol=1e-12)
-    far = [0, 1, 3]  # where |(-d1) - d2| >= k
-    np.testing.assert_allclose(sdf.opSmoothSubtraction(d1[far], d2[far], 0.5), sdf.opSubtraction(d1[far], d2[far]),
+    far = [0, 1, 3]  # where |(-d1) - d2| >= 4k = 0.5
+    np.testing.assert_allclose(sdf.opSmoothSubtraction(d1[far], d2[far], 0.125), sdf.opSubtraction(d1[far], d2[far]),
                                atol=1e-12)
-    np.testing.assert_allclose(sdf.opSmoothIntersection(d1[1:], d2[1:], 0.5), sdf.opIntersection(d1[1:], d2[1:]),
+    np.testing.assert_allclose(sdf.opSmoothIntersection(d1[1:], d2[1:], 0.125), sdf.opIntersection(d1[1:], d2[1:]),
                                atol=1e-12)
-    np.testing.assert_allclose(sdf.opSmoothIntersection(0.2, 0.2, 0.6), 0.35, atol=1e-12)
-    np.testing.assert_allclose(sdf.opSmoothSubtraction(-0.2, 0.2, 0.6), 0.35, atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothIntersection(0.2, 0.2, 0.15), 0.35, atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothSubtraction(-0.2, 0.2, 0.15), 0.35, atol=1e-12)
+    np.testing.assert_allclose(sdf.opSmoothUnion(0.2, 0.2, 0.15), 0.05, atol=1e-12)
 
 
 def test_twin_rejects_bad_shapes():

@@ -69,7 +69,7 @@ float map(vec3 p)
 {
     float cube;
     vec4 d = objects(p, cube);
-    float d0 = opSmoothUnion(d.x, d.y, 0.35);
+    float d0 = opSmoothUnion(d.x, d.y, 0.0875);
     return opUnion(opUnion(d0, cube), opUnion(d.z, d.w));
 }
 
@@ -80,7 +80,7 @@ vec3 material(vec3 p)
     vec4 d = objects(p, cube);
     // pedestal and sphere blend through their smooth union
     vec3 col = mix(vec3(0.62, 0.58, 0.52), vec3(0.80, 0.26, 0.08), smoothstep(-0.12, 0.12, d.x - d.y));
-    float best = opSmoothUnion(d.x, d.y, 0.35);
+    float best = opSmoothUnion(d.x, d.y, 0.0875);
     if (d.z < best) { best = d.z; col = vec3(0.05, 0.40, 0.42); }
     if (d.w < best) { best = d.w; col = vec3(0.72, 0.10, 0.13); }
     if (cube < best) { col = vec3(0.22, 0.26, 0.62); }

@@ -23,9 +23,10 @@ def opIntersection(d1: ArrayLike, d2: ArrayLike) -> Array:
 
 
 def opSmoothUnion(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
-    """Quadratic smooth minimum with blend width k (min(d1, d2) where |d1 - d2| >= k)."""
+    """Quadratic smooth minimum, iq's current form: min(d1, d2) where |d1 - d2| >= 4k, at most k below it."""
     a = np.asarray(d1, dtype=np.float64)
     b = np.asarray(d2, dtype=np.float64)
+    k = 4.0 * k
     h = np.maximum(k - np.abs(a - b), 0.0)
     return np.minimum(a, b) - 0.25 * h * h / max(k, 1e-20)
 
@@ -38,16 +39,18 @@ def opXor(d1: ArrayLike, d2: ArrayLike) -> Array:
 
 
 def opSmoothSubtraction(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
-    """Quadratic smooth maximum of -d1 and d2 (d2 minus d1), up to k/4 above opSubtraction."""
+    """Quadratic smooth maximum of -d1 and d2 (d2 minus d1), up to k above opSubtraction (blend zone 4k)."""
     a = -np.asarray(d1, dtype=np.float64)
     b = np.asarray(d2, dtype=np.float64)
+    k = 4.0 * k
     h = np.maximum(k - np.abs(a - b), 0.0)
     return np.maximum(a, b) + 0.25 * h * h / max(k, 1e-20)
 
 
 def opSmoothIntersection(d1: ArrayLike, d2: ArrayLike, k: float) -> Array:
-    """Quadratic smooth maximum with blend width k (max(d1, d2) where |d1 - d2| >= k)."""
+    """Quadratic smooth maximum: max(d1, d2) where |d1 - d2| >= 4k, at most k above it."""
     a = np.asarray(d1, dtype=np.float64)
     b = np.asarray(d2, dtype=np.float64)
+    k = 4.0 * k
     h = np.maximum(k - np.abs(a - b), 0.0)
     return np.maximum(a, b) + 0.25 * h * h / max(k, 1e-20)
