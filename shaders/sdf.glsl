@@ -35,6 +35,7 @@
 #include "sdf/triangle.glsl"
 #include "sdf/quad.glsl"
 #include "sdf/2d.glsl"
+#include "sdf/axis_frame.glsl"
 #include "sdf/operators.glsl"
 
 #endif

@@ -6,6 +6,7 @@
 #define SDF_CAPPED_CONE_GLSL
 
 #include "2d.glsl"
+#include "axis_frame.glsl"
 
 float sdCappedCone(vec3 p, float h, float r1, float r2)
 {
@@ -21,14 +22,9 @@ float sdCappedCone(vec3 p, float h, float r1, float r2)
 
 float sdCappedCone(vec3 p, vec3 a, vec3 b, float ra, float rb)
 {
-    vec3 axis = b - a;
-    float len = length(axis);
-    vec3 u = axis / len;
-    vec3 ap = p - a;
-    float t = dot(ap, u);                      // position along the axis, 0 at a
-    float radial = length(ap - u * t);
+    vec3 f = axisFrame(p, a, b);
     // the same profile in the axis frame: radius ra at -len/2, rb at len/2
-    return sdCappedCone(vec3(radial, t - 0.5 * len, 0.0), 0.5 * len, ra, rb);
+    return sdCappedCone(vec3(f.x, f.y - 0.5 * f.z, 0.0), 0.5 * f.z, ra, rb);
 }
 
 #endif

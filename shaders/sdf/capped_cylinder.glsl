@@ -5,6 +5,8 @@
 #ifndef SDF_CAPPED_CYLINDER_GLSL
 #define SDF_CAPPED_CYLINDER_GLSL
 
+#include "axis_frame.glsl"
+
 float sdCappedCylinder_box2(vec2 q)            // exact 2D box distance from per-axis excess q
 {
     return length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
@@ -17,14 +19,9 @@ float sdCappedCylinder(vec3 p, float h, float r)
 
 float sdCappedCylinder(vec3 p, vec3 a, vec3 b, float r)
 {
-    vec3 axis = b - a;
-    float len = length(axis);
-    vec3 u = axis / len;
-    vec3 ap = p - a;
-    float t = dot(ap, u);                      // position along the axis, 0 at a
-    float radial = length(ap - u * t);
-    float half_len = 0.5 * len;
-    return sdCappedCylinder_box2(vec2(radial - r, abs(t - half_len) - half_len));
+    vec3 f = axisFrame(p, a, b);
+    float half_len = 0.5 * f.z;
+    return sdCappedCylinder_box2(vec2(f.x - r, abs(f.y - half_len) - half_len));
 }
 
 #endif

@@ -5,6 +5,8 @@
 #ifndef SDF_ROUND_CONE_GLSL
 #define SDF_ROUND_CONE_GLSL
 
+#include "axis_frame.glsl"
+
 float sdRoundCone(vec3 p, float r1, float r2, float h)
 {
     vec2 q = vec2(length(p.xz), p.y);
@@ -18,12 +20,8 @@ float sdRoundCone(vec3 p, float r1, float r2, float h)
 
 float sdRoundCone(vec3 p, vec3 a, vec3 b, float r1, float r2)
 {
-    vec3 axis = b - a;
-    float len = length(axis);
-    vec3 u = axis / len;
-    vec3 ap = p - a;
-    float t = dot(ap, u);                      // position along the axis, 0 at a
-    return sdRoundCone(vec3(length(ap - u * t), t, 0.0), r1, r2, len);
+    vec3 f = axisFrame(p, a, b);
+    return sdRoundCone(vec3(f.x, f.y, 0.0), r1, r2, f.z);
 }
 
 #endif
