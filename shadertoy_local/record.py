@@ -18,7 +18,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +29,7 @@ from .frame import FrameState, Vec4
 from .input import KeyTimeline, MouseState, MouseTimeline
 from .multipass import ProjectRenderer
 from .project import Project
+from .source import vertex_shader
 from .video import FrameWriter, check_destination, open_writer
 
 if TYPE_CHECKING:
@@ -102,7 +103,6 @@ class RecordResult:
     interrupted: bool = False
     seconds: float = 0.0
     path: str = ""
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 class FrameSource:
@@ -122,7 +122,7 @@ class FrameSource:
         if options.ssaa > 1:
             import moderngl as mgl
 
-            prog = ctx.program(vertex_shader=_VERTEX, fragment_shader=_DOWNSAMPLE)
+            prog = ctx.program(vertex_shader=vertex_shader("330"), fragment_shader=_DOWNSAMPLE)
             out = ctx.framebuffer([ctx.texture((w, h), 4)])
             self._down = (prog, ctx.vertex_array(prog, []), out)
             self._mgl = mgl
@@ -188,12 +188,6 @@ class FrameSource:
             out.release()
 
 
-_VERTEX = """#version 330 core
-void main() {
-    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
-"""
 
 
 class _Encoder(threading.Thread):

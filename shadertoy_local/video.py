@@ -83,9 +83,9 @@ class _TempFile:
         self.tmp = Path(name)
 
     def commit(self) -> None:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(self.tmp, 0o666 & ~mask)
+        from .encode import new_file_mode
+
+        os.chmod(self.tmp, new_file_mode())
         os.replace(self.tmp, self.path)
 
     def discard(self) -> None:
