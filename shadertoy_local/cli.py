@@ -150,6 +150,20 @@ def _frame_range(text: str) -> tuple[int, int]:
     return int(m[1]), int(m[2])
 
 
+def _define(text: str) -> tuple[str, str]:
+    from .source import parse_define
+
+    try:
+        return parse_define(text)
+    except ShadertoyLocalError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"-D {text.partition('=')[0].strip()}: ")) from None
+
+
+def _define_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("-D", dest="defines", type=_define, action="append", default=[], metavar="NAME[=VALUE]",
+                        help="#define NAME VALUE before the shader's code (repeatable), e.g. -D RM_DEBUG=RM_VIEW_STEPS")
+
+
 def _media_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
                         help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
@@ -180,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="iMouse as the shader sees it (default 0,0,0,0)")
     r.add_argument("--date", type=parse_date, metavar="DATE",
                    help="iDate: ISO date-time or Y,M,D,S (month 0-11); default: now, as on the site")
+    _define_option(r)
     r.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
@@ -212,6 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH", help="window size (default 960x540)")
     w.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate at N frames per second")
     w.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
+    _define_option(w)
     w.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     w.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
@@ -262,6 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "the first warm-up frame)")
     rec.add_argument("--keys", type=_keys, metavar="TIMELINE", help="scripted keyboard: KEY@FRAME or KEY@A-B, ...")
     rec.add_argument("--date", type=parse_date, metavar="DATE", help="iDate (default: now, fixed for the recording)")
+    _define_option(rec)
     rec.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
     rec.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
     _media_options(rec)
@@ -304,7 +321,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         print(f"warning: {warning}", file=sys.stderr)
     ctx = headless_context()
     renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                               include_dirs=args.include_dirs)
+                               include_dirs=args.include_dirs, defines=dict(args.defines))
     target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
     state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
                          mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
@@ -344,7 +361,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
                          force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
-                         missing_media=args.missing_media)
+                         missing_media=args.missing_media, defines=tuple(args.defines))
     return LiveWindow(options).run()
 
 
@@ -377,7 +394,8 @@ def _cmd_record(args: argparse.Namespace) -> int:
         print(json.dumps({"event": "start", "file": args.output, "frames": len(options.recorded),
                           "fps": args.fps, "width": args.size[0], "height": args.size[1]}), flush=True)
     result = record(ctx, project, args.output, options, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                    include_dirs=tuple(args.include_dirs), progress=None if quiet else progress_bar())
+                    include_dirs=tuple(args.include_dirs), defines=dict(args.defines),
+                    progress=None if quiet else progress_bar())
     seconds = result.frames / args.fps
     if args.events:
         print(json.dumps({"event": "stopped" if result.interrupted else "done", "file": args.output,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -75,6 +75,7 @@ def render(
     include_dirs: Sequence[str | os.PathLike[str]] = (),
     glsl_version: str = "auto",
     ctx: moderngl.Context | None = None,
+    defines: Mapping[str, str] | None = None,
 ) -> np.ndarray:
     """Render frame `state.frame` of a shader or project headless; returns (h, w, 4), row 0 the top row.
 
@@ -88,7 +89,7 @@ def render(
     ctx = ctx or headless_context()
     state = state or FrameState()
     renderer = ProjectRenderer(ctx, as_project(shader), glsl_version=choose_glsl_version(ctx, glsl_version),
-                               include_dirs=[Path(d) for d in include_dirs])
+                               include_dirs=[Path(d) for d in include_dirs], defines=defines)
     try:
         run_to_frame(renderer, frame=state.frame, size=state.size, fps=state.frame_rate, time=state.time,
                      mouse=state.mouse, date=state.date, target=target)

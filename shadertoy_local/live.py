@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -50,8 +50,9 @@ class ProgramReloader:
 
     def __init__(self, ctx: moderngl.Context, path: Path, *, glsl_version: str, include_dirs: Sequence[Path] = (),
                  keyboard: KeyboardState | None = None, assets: Path | None = None,
-                 missing_media: str = "error") -> None:
+                 missing_media: str = "error", defines: Mapping[str, str] | None = None) -> None:
         self.ctx = ctx
+        self.defines = dict(defines or {})
         self.path = path
         self.glsl_version = glsl_version
         self.include_dirs = tuple(include_dirs)
@@ -74,7 +75,8 @@ class ProgramReloader:
         t0 = time.perf_counter()
         try:
             project = load_project(self.path, assets=self.assets, missing_media=self.missing_media)
-            assembled = assemble_project(project, glsl_version=self.glsl_version, include_dirs=self.include_dirs)
+            assembled = assemble_project(project, glsl_version=self.glsl_version, include_dirs=self.include_dirs,
+                                         defines=self.defines)
         except IncludeError as exc:
             self._missing_reported = False
             self._watch(*self.dependencies, *exc.watch)
@@ -102,7 +104,7 @@ class ProgramReloader:
             return ReloadResult("unchanged")
         try:
             renderer = ProjectRenderer(self.ctx, project, glsl_version=self.glsl_version,
-                                       include_dirs=self.include_dirs, keyboard=self.keyboard)
+                                       include_dirs=self.include_dirs, keyboard=self.keyboard, defines=self.defines)
         except ShaderCompileError as exc:
             return self._failed(exc.diagnostics, str(exc))
         except ProjectError as exc:  # a texture that cannot be read, ...

@@ -9,7 +9,7 @@ current frame. Frame 0 (start or reset) clears every buffer; a resize keeps the 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -156,10 +156,11 @@ FRAME_PASSES = ("buffer", "cubemap", "image")
 
 
 def assemble_project(project: Project, *, glsl_version: str, include_dirs: Sequence[Path] = (),
-                     kinds: Sequence[str] = FRAME_PASSES) -> list[tuple[Pass, AssembledSource]]:
-    """The project's passes of the given kinds, assembled with Common and their channel types."""
+                     kinds: Sequence[str] = FRAME_PASSES,
+                     defines: Mapping[str, str] | None = None) -> list[tuple[Pass, AssembledSource]]:
+    """The project's passes of the given kinds, assembled with Common, their channel types and `defines`."""
     return [(p, assemble_pass(p.kind, p.source, glsl_version=glsl_version, include_dirs=include_dirs,
-                              common=project.common, channel_types=p.channel_types()))
+                              common=project.common, channel_types=p.channel_types(), defines=defines))
             for p in project.passes if p.kind in kinds]
 
 
@@ -180,8 +181,9 @@ class ProjectRenderer:
 
     def __init__(self, ctx: moderngl.Context, project: Project, *, glsl_version: str = "300es",
                  include_dirs: Sequence[Path] = (), keyboard: KeyboardState | None = None,
-                 kinds: Sequence[str] = FRAME_PASSES) -> None:
+                 kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None) -> None:
         self.ctx = ctx
+        self.defines = dict(defines or {})
         self.project = project
         self.kinds = tuple(kinds)
         self.keyboard = keyboard or KeyboardState()
@@ -202,7 +204,7 @@ class ProjectRenderer:
         compiled: list[_CompiledPass] = []
         failures: list[ShaderCompileError] = []
         for spec, source in assemble_project(self.project, glsl_version=glsl_version, include_dirs=include_dirs,
-                                             kinds=self.kinds):
+                                             kinds=self.kinds, defines=self.defines):
             try:
                 program = compile_program(self.ctx, source)
             except ShaderCompileError as exc:

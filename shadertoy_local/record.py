@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -212,6 +212,7 @@ class _Encoder(threading.Thread):
 
 def record(ctx: moderngl.Context, project: Project, output: str, options: RecordOptions, *,
            glsl_version: str = "300es", include_dirs: tuple[Path, ...] = (),
+           defines: Mapping[str, str] | None = None,
            progress: Callable[[int, int, float], None] | None = None) -> RecordResult:
     """Record `project` to `output` (any format video.open_writer knows); Ctrl-C/SIGTERM keep a valid file.
 
@@ -219,7 +220,7 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
         >>> record(ctx, project, "out.mp4", RecordOptions(frames=120))  # doctest: +SKIP
     """
     check_destination(output, force=options.force, indices=options.recorded)
-    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs)
+    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, defines=defines)
     renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
     source = FrameSource(ctx, renderer, options)
     writer = open_writer(output, options.size, options.fps, codec=options.codec, crf=options.crf,

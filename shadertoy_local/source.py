@@ -4,9 +4,14 @@ Layout of an assembled image pass::
 
     #version 300 es | 330 core
     <header: precision, uniforms in the spec's order, HW_PERFORMANCE, iGlobalTime>   file 1
+    <defines given by the caller (-D NAME=VALUE), if any>                           file 3
     <Common code, includes expanded>                                                file k
     <the pass's code, includes expanded>                                            file k
     <host main(): calls mainImage, forces alpha to 1>                               file 2
+
+Entry point: the image and buffer mains call `mainImage`, or the function named by the macro SHADERTOY_ENTRY when
+the shader defines it; a library can so wrap the user's mainImage (raymarch.glsl's debug views do, by renaming it
+with `#define mainImage ...`). On shadertoy.com such a shader still runs, unwrapped.
 
 Line numbering: every file gets its own block of LINE_BLOCK line numbers (`#line` base+L before each run of
 lines), so the reported line number alone names the file and line. The source-string number is also set
@@ -23,7 +28,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +40,7 @@ GLSL_VERSIONS = ("300es", "330")
 LINE_BLOCK = 100_000
 HEADER_PATH = "<shadertoy header>"
 HOST_MAIN_PATH = "<shadertoy main>"
+DEFINES_PATH = "<defines>"
 
 _INCLUDE = re.compile(r'^\s*#\s*include\b(?P<rest>.*)$')
 _INCLUDE_NAME = re.compile(r'^\s*(?:"(?P<quoted>[^"]+)"|<(?P<angled>[^>]+)>)\s*(?://.*|/\*.*)?$')
@@ -66,14 +72,22 @@ HOST_MAINS = {
 out vec4 shadertoy_FragColor;
 void main() {
     vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+#ifdef SHADERTOY_ENTRY
+    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
+#else
     mainImage(color, gl_FragCoord.xy);
+#endif
     shadertoy_FragColor = vec4(color.rgb, 1.0);
 }""",
     "buffer": """\
 out vec4 shadertoy_FragColor;
 void main() {
     vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+#ifdef SHADERTOY_ENTRY
+    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
+#else
     mainImage(color, gl_FragCoord.xy);
+#endif
     shadertoy_FragColor = color;
 }""",
     # Corners of the face being drawn: top-left, top-right, bottom-right, bottom-left in the player's order;
@@ -353,8 +367,12 @@ def assemble_pass(
     include_dirs: Sequence[str | os.PathLike[str]] = (),
     common: ShaderSource | None = None,
     channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+    defines: Mapping[str, str] | None = None,
 ) -> AssembledSource:
-    """Assemble a pass ('image', 'buffer', 'cubemap' or 'sound') as Shadertoy does, with a line map."""
+    """Assemble a pass ('image', 'buffer', 'cubemap' or 'sound') as Shadertoy does, with a line map.
+
+    `defines` ({name: value}) become `#define name value` lines before Common and the pass's code, so a harness
+    can set a library's `#ifndef` options (RM_MAX_STEPS, ...) without editing the shader."""
     if kind not in HOST_MAINS:
         raise ValueError(f"unknown pass kind {kind!r}: expected one of {', '.join(HOST_MAINS)}")
     line_map = LineMap()
@@ -365,6 +383,11 @@ def assemble_pass(
     out += header
     host_lines = HOST_MAINS[kind].splitlines()
     host_index = line_map.add_file(HOST_MAIN_PATH, host_lines)
+    if defines:
+        define_lines = [define_line(name, value) for name, value in defines.items()]
+        defines_index = line_map.add_file(DEFINES_PATH, define_lines)
+        out.append(line_map.line_directive(defines_index, 1))
+        out += define_lines
 
     expander = _Expander([Path(d) for d in include_dirs], line_map)
     for part in (common, source):
@@ -386,6 +409,28 @@ def assemble_pass(
     )
 
 
+_MACRO_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def define_line(name: str, value: str) -> str:
+    """`#define name value`, or ProjectError naming the bad part (a macro name; a value on one line)."""
+    if not _MACRO_NAME.match(name) or name.startswith("GL_") or "__" in name:
+        raise ProjectError(f"-D {name}: not a usable macro name (letters, digits and _, not starting with a digit, "
+                           "no GL_ prefix, no double underscore)")
+    if "\n" in value or "\r" in value:
+        raise ProjectError(f"-D {name}: the value must be on one line")
+    return f"#define {name} {value}".rstrip()
+
+
+def parse_define(text: str) -> tuple[str, str]:
+    """'NAME=VALUE' or 'NAME' (value 1) from the command line, checked."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    value = value.strip() if sep else "1"
+    define_line(name, value)
+    return name, value
+
+
 def assemble_image_pass(
     source: ShaderSource,
     *,
@@ -393,6 +438,7 @@ def assemble_image_pass(
     include_dirs: Sequence[str | os.PathLike[str]] = (),
     common: ShaderSource | None = None,
     channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+    defines: Mapping[str, str] | None = None,
 ) -> AssembledSource:
     """Assemble an image pass exactly as Shadertoy does, with includes expanded and a line map.
 
@@ -402,4 +448,4 @@ def assemble_image_pass(
         '#version 300 es'
     """
     return assemble_pass("image", source, glsl_version=glsl_version, include_dirs=include_dirs, common=common,
-                         channel_types=channel_types)
+                         channel_types=channel_types, defines=defines)

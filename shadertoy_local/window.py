@@ -48,6 +48,7 @@ class RunOptions:
     vsync: bool = True
     fps: float | None = None
     include_dirs: tuple[Path, ...] = ()
+    defines: tuple[tuple[str, str], ...] = ()
     glsl_version: str = "auto"
     screenshot_dir: Path = Path(".")
     events: bool = False
@@ -113,7 +114,8 @@ class LiveWindow:
         self.glfw = glfw
         self.reloader = ProgramReloader(self.ctx, self.options.shader, glsl_version=glsl_version,
                                         include_dirs=self.options.include_dirs, keyboard=self.keyboard,
-                                        assets=self.options.assets, missing_media=self.options.missing_media)
+                                        assets=self.options.assets, missing_media=self.options.missing_media,
+                                        defines=dict(self.options.defines))
         self._queries = [self.ctx.query(time=True) for _ in range(3)]
         self._install_callbacks()
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}

@@ -1,0 +1,90 @@
+// Shadows toward a light along rd from ro (a surface point pushed off along its normal): rmSoftShadow(ro, rd,
+// tmin, tmax, k) in 0..1, classic (k * d / t, banding at low step counts) or improved (estimates the closest
+// approach between two samples; Aaltonen, iq), by RM_SHADOW; and rmHardShadow, 0 or 1. k: larger is harder.
+#ifndef LIGHTING_SHADOW_GLSL
+#define LIGHTING_SHADOW_GLSL
+
+#include "../raymarch/config.glsl"
+
+#define RM_SHADOW_CLASSIC 0
+#define RM_SHADOW_IMPROVED 1
+#ifndef RM_SHADOW
+#define RM_SHADOW RM_SHADOW_IMPROVED
+#endif
+#ifndef RM_SHADOW_STEPS
+#define RM_SHADOW_STEPS 64
+#endif
+// Step clamps: the minimum keeps the march moving in creases, the maximum keeps thin occluders from being jumped.
+#ifndef RM_SHADOW_MIN_STEP
+#define RM_SHADOW_MIN_STEP 0.005
+#endif
+#ifndef RM_SHADOW_MAX_STEP
+#define RM_SHADOW_MAX_STEP 0.5
+#endif
+
+// Smooth the penumbra's edge: res^2 (3 - 2 res) keeps 0 and 1 and flattens the ends.
+float rmShadowShape(float res)
+{
+    res = clamp(res, 0.0, 1.0);
+    return res * res * (3.0 - 2.0 * res);
+}
+
+float rmSoftShadowClassic(vec3 ro, vec3 rd, float tmin, float tmax, float k)
+{
+    float res = 1.0;
+    float t = tmin;
+    for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
+        float h = rmMap(ro + rd * t);
+        res = min(res, k * h / t);
+        t += clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
+        if (res < 0.001 || t > tmax) break;
+    }
+    return rmShadowShape(res);
+}
+
+float rmSoftShadowImproved(vec3 ro, vec3 rd, float tmin, float tmax, float k)
+{
+    float res = 1.0;
+    float t = tmin;
+    float prevH = 1e10;
+    for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
+        float h = rmMap(ro + rd * t);
+        if (h < 0.0) {
+            res = 0.0;
+            break;
+        }
+        // The spheres of radius prevH (one step back) and h meet at y along the ray before t, where the
+        // distance to the occluder is about sqrt(h^2 - y^2): a closer estimate than h at t itself.
+        float y = h * h / (2.0 * prevH);
+        float d = sqrt(max(h * h - y * y, 0.0));
+        res = min(res, k * d / max(t - y, 1e-6));
+        prevH = h;
+        t += clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
+        if (res < 0.001 || t > tmax) break;
+    }
+    return rmShadowShape(res);
+}
+
+float rmSoftShadow(vec3 ro, vec3 rd, float tmin, float tmax, float k)
+{
+#if RM_SHADOW == RM_SHADOW_CLASSIC
+    return rmSoftShadowClassic(ro, rd, tmin, tmax, k);
+#else
+    return rmSoftShadowImproved(ro, rd, tmin, tmax, k);
+#endif
+}
+
+// 0 when anything lies on the segment (within the hit threshold), else 1.
+float rmHardShadow(vec3 ro, vec3 rd, float tmin, float tmax)
+{
+    float t = tmin;
+    for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
+        float h = rmMap(ro + rd * t);
+        if (h < max(RM_EPS_MIN, rmUlpFloor(ro + rd * t, RM_EPS_ULPS)) + 1e-4 * t) return 0.0;
+        t += h;
+        if (t > tmax) break;
+    }
+    return 1.0;
+}
+
+#endif
