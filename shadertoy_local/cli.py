@@ -164,6 +164,12 @@ def _define_option(parser: argparse.ArgumentParser) -> None:
                         help="#define NAME VALUE before the shader's code (repeatable), e.g. -D RM_DEBUG=RM_VIEW_STEPS")
 
 
+def _time_wrap_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--time-wrap", type=_positive_float, metavar="SECONDS",
+                        help="upload iTime modulo SECONDS, computed in double precision: keeps long runs and late "
+                             "start times exact for animations that repeat with that period (e.g. 6.283185307179586)")
+
+
 def _media_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
                         help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
@@ -195,6 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--date", type=parse_date, metavar="DATE",
                    help="iDate: ISO date-time or Y,M,D,S (month 0-11); default: now, as on the site")
     _define_option(r)
+    _time_wrap_option(r)
     r.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
@@ -228,6 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate at N frames per second")
     w.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
     _define_option(w)
+    _time_wrap_option(w)
     w.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     w.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
@@ -279,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--keys", type=_keys, metavar="TIMELINE", help="scripted keyboard: KEY@FRAME or KEY@A-B, ...")
     rec.add_argument("--date", type=parse_date, metavar="DATE", help="iDate (default: now, fixed for the recording)")
     _define_option(rec)
+    _time_wrap_option(rec)
     rec.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
     rec.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
     _media_options(rec)
@@ -321,7 +330,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         print(f"warning: {warning}", file=sys.stderr)
     ctx = headless_context()
     renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                               include_dirs=args.include_dirs, defines=dict(args.defines))
+                               include_dirs=args.include_dirs, defines=dict(args.defines), time_wrap=args.time_wrap)
     target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
     state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
                          mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
@@ -361,7 +370,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
                          force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
-                         missing_media=args.missing_media, defines=tuple(args.defines))
+                         missing_media=args.missing_media, defines=tuple(args.defines), time_wrap=args.time_wrap)
     return LiveWindow(options).run()
 
 
@@ -394,7 +403,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
         print(json.dumps({"event": "start", "file": args.output, "frames": len(options.recorded),
                           "fps": args.fps, "width": args.size[0], "height": args.size[1]}), flush=True)
     result = record(ctx, project, args.output, options, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                    include_dirs=tuple(args.include_dirs), defines=dict(args.defines),
+                    include_dirs=tuple(args.include_dirs), defines=dict(args.defines), time_wrap=args.time_wrap,
                     progress=None if quiet else progress_bar())
     seconds = result.frames / args.fps
     if args.events:

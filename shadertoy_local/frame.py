@@ -23,6 +23,19 @@ def _finite(name: str, value: float) -> float:
     return value
 
 
+def wrap_time(t: float, period: float) -> float:
+    """t modulo period, in double precision on the host, in [0, period).
+
+    float32 iTime resolves 2.4e-4 s after an hour and 7.8e-3 s after a day, so sin(50 * iTime) drifts by 0.39 rad
+    after a day. A shader whose animation repeats every `period` seconds looks the same with the wrapped time,
+    which keeps full precision. Example: wrap_time(86400.25, 2 * math.pi) == 86400.25 % (2 * math.pi).
+    """
+    if not (math.isfinite(period) and period > 0.0):
+        raise ValueError(f"the time-wrap period must be a positive number of seconds, got {period!r}")
+    r = math.fmod(t, period)  # exact, unlike t - period * floor(t / period)
+    return r + period if r < 0.0 else r
+
+
 @dataclass(frozen=True)
 class FrameState:
     """The inputs of one frame, in the units the shader sees.

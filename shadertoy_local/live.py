@@ -50,9 +50,11 @@ class ProgramReloader:
 
     def __init__(self, ctx: moderngl.Context, path: Path, *, glsl_version: str, include_dirs: Sequence[Path] = (),
                  keyboard: KeyboardState | None = None, assets: Path | None = None,
-                 missing_media: str = "error", defines: Mapping[str, str] | None = None) -> None:
+                 missing_media: str = "error", defines: Mapping[str, str] | None = None,
+                 time_wrap: float | None = None) -> None:
         self.ctx = ctx
         self.defines = dict(defines or {})
+        self.time_wrap = time_wrap
         self.path = path
         self.glsl_version = glsl_version
         self.include_dirs = tuple(include_dirs)
@@ -104,7 +106,8 @@ class ProgramReloader:
             return ReloadResult("unchanged")
         try:
             renderer = ProjectRenderer(self.ctx, project, glsl_version=self.glsl_version,
-                                       include_dirs=self.include_dirs, keyboard=self.keyboard, defines=self.defines)
+                                       include_dirs=self.include_dirs, keyboard=self.keyboard, defines=self.defines,
+                                       time_wrap=self.time_wrap)
         except ShaderCompileError as exc:
             return self._failed(exc.diagnostics, str(exc))
         except ProjectError as exc:  # a texture that cannot be read, ...

@@ -9,6 +9,7 @@ current frame. Frame 0 (start or reset) clears every buffer; a resize keeps the 
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ import numpy as np
 
 from . import glraw
 from .errors import ShaderCompileError
-from .frame import FrameState
+from .frame import FrameState, wrap_time
 from .input import KeyboardState
 from .project import Input, Pass, Project, Sampler
 from .renderer import OutputTargets, Target, compile_program, set_frame_uniforms, set_uniform
@@ -181,9 +182,11 @@ class ProjectRenderer:
 
     def __init__(self, ctx: moderngl.Context, project: Project, *, glsl_version: str = "300es",
                  include_dirs: Sequence[Path] = (), keyboard: KeyboardState | None = None,
-                 kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None) -> None:
+                 kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None,
+                 time_wrap: float | None = None) -> None:
         self.ctx = ctx
         self.defines = dict(defines or {})
+        self.time_wrap = time_wrap  # iTime is uploaded modulo this period (frame.wrap_time), if set
         self.project = project
         self.kinds = tuple(kinds)
         self.keyboard = keyboard or KeyboardState()
@@ -318,6 +321,8 @@ class ProjectRenderer:
         import moderngl
 
         self._ensure_buffers(state.size)
+        if self.time_wrap is not None:
+            state = dataclasses.replace(state, time=wrap_time(state.time, self.time_wrap))
         if state.frame == 0:  # start or reset: buffers begin from zero
             for pair in self.buffers.values():
                 pair.clear()

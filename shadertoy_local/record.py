@@ -212,7 +212,7 @@ class _Encoder(threading.Thread):
 
 def record(ctx: moderngl.Context, project: Project, output: str, options: RecordOptions, *,
            glsl_version: str = "300es", include_dirs: tuple[Path, ...] = (),
-           defines: Mapping[str, str] | None = None,
+           defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
            progress: Callable[[int, int, float], None] | None = None) -> RecordResult:
     """Record `project` to `output` (any format video.open_writer knows); Ctrl-C/SIGTERM keep a valid file.
 
@@ -220,7 +220,8 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
         >>> record(ctx, project, "out.mp4", RecordOptions(frames=120))  # doctest: +SKIP
     """
     check_destination(output, force=options.force, indices=options.recorded)
-    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, defines=defines)
+    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, defines=defines,
+                               time_wrap=time_wrap)
     renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
     source = FrameSource(ctx, renderer, options)
     writer = open_writer(output, options.size, options.fps, codec=options.codec, crf=options.crf,

@@ -49,6 +49,7 @@ class RunOptions:
     fps: float | None = None
     include_dirs: tuple[Path, ...] = ()
     defines: tuple[tuple[str, str], ...] = ()
+    time_wrap: float | None = None
     glsl_version: str = "auto"
     screenshot_dir: Path = Path(".")
     events: bool = False
@@ -115,7 +116,7 @@ class LiveWindow:
         self.reloader = ProgramReloader(self.ctx, self.options.shader, glsl_version=glsl_version,
                                         include_dirs=self.options.include_dirs, keyboard=self.keyboard,
                                         assets=self.options.assets, missing_media=self.options.missing_media,
-                                        defines=dict(self.options.defines))
+                                        defines=dict(self.options.defines), time_wrap=self.options.time_wrap)
         self._queries = [self.ctx.query(time=True) for _ in range(3)]
         self._install_callbacks()
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}

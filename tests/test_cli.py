@@ -122,6 +122,9 @@ def test_glsl_version_330_accepts_implicit_conversion(tmp_path):
     (["--frame", "-1"], "expected a whole number"),
     (["--glsl-version", "450"], "invalid choice"),
     (["-I", "/no/such/dir"], "include folder"),
+    (["-D", "9LIVES=1"], "not a usable macro name"),
+    (["-D", "GL_ES=1"], "not a usable macro name"),
+    (["--time-wrap", "0"], "expected a number > 0"),
 ])
 def test_bad_options_exit_2(tmp_path, shader, args, needle):
     proc = run_cli("render", str(shader), "-o", str(tmp_path / "x.png"), *args)
@@ -202,3 +205,16 @@ def test_parse_date_forms():
     assert parse_date("2024-01-15T01:00:00.5") == (2024.0, 0.0, 15.0, 3600.5)
     assert parse_date("2024-12-31") == (2024.0, 11.0, 31.0, 0.0)
     assert parse_date("2024,0,15,3600.5") == (2024.0, 0.0, 15.0, 3600.5)
+
+
+def test_defines_and_time_wrap_reach_the_shader(tmp_path):
+    """-D sets a macro before the shader's code; --time-wrap uploads iTime modulo the period, computed in double."""
+    shader = tmp_path / "d.glsl"
+    shader.write_text("void mainImage(out vec4 c, in vec2 p) { c = vec4(float(LEVEL), iTime, FLAG, 1.0); }\n")
+    out = tmp_path / "d.npy"
+    proc = run_cli("render", str(shader), "-o", str(out), "--size", "2x2", "-D", "LEVEL=3", "-D", "FLAG",
+                   "--time", "86400.13", "--time-wrap", "6.283185307179586")
+    assert proc.returncode == 0, proc.stderr
+    px = np.load(out)[0, 0]
+    assert px[0] == 3.0 and px[2] == 1.0
+    assert px[1] == pytest.approx(86400.13 % 6.283185307179586, abs=1e-6)  # float32 of 86400.13 alone is 86400.13281

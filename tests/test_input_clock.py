@@ -110,3 +110,15 @@ def test_clock_frame_rate_is_measured_over_about_a_second():
         rates.append(clock.advance().rate)
         now.t += 0.02
     assert rates[0] == 60.0 and rates[-1] == pytest.approx(50.0)
+
+
+def test_wrap_time_is_double_precision_modulo():
+    import math
+
+    from shadertoy_local.frame import wrap_time
+
+    assert wrap_time(86400.13, 2 * math.pi) == pytest.approx(86400.13 % (2 * math.pi), abs=1e-12)
+    assert wrap_time(-1.0, 10.0) == 9.0 and wrap_time(5.0, 10.0) == 5.0 and wrap_time(10.0, 10.0) == 0.0
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="positive number of seconds"):
+            wrap_time(1.0, bad)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from shadertoy_local import IncludeError, ShaderSource, assemble_image_pass
+from shadertoy_local import IncludeError, ProjectError, ShaderSource, assemble_image_pass
 from shadertoy_local.source import HEADER_PATH, HOST_MAIN_PATH, LINE_BLOCK, bundled_shader_dir
 
 MAIN = "void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n"
@@ -166,3 +166,30 @@ def test_expand_includes_gives_one_self_contained_file(tmp_path):
     text = expand_includes(ShaderSource.from_file(main))
     assert "#include" not in text and "#line" not in text
     assert text.index("float a;") < text.index("float sdSphere(") < text.index("void mainImage(")
+
+
+def test_defines_precede_the_code_and_are_checked():
+    src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(N); }"),
+                              defines={"N": "0.5", "EMPTY": ""})
+    text = src.fragment
+    assert text.index("#define N 0.5") < text.index("void mainImage") and "#define EMPTY\n" in text
+    for bad in ("1X", "GL_FOO", "A__B", "A B"):
+        with pytest.raises(ProjectError, match="not a usable macro name"):
+            assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"),
+                                defines={bad: "1"})
+    with pytest.raises(ProjectError, match="one line"):
+        assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"),
+                            defines={"X": "1\n2"})
+
+
+def test_shadertoy_entry_lets_a_library_wrap_main_image(render_glsl):
+    """A library may rename the user's mainImage and name its own wrapper as the entry point."""
+    code = """
+void userImage(out vec4 c, in vec2 p);
+void wrapper(out vec4 c, in vec2 p) { userImage(c, p); c.g = 0.75; }
+#define mainImage userImage
+#define SHADERTOY_ENTRY wrapper
+void mainImage(out vec4 c, in vec2 p) { c = vec4(0.25, 0.0, 0.0, 1.0); }
+"""
+    px = render_glsl(code)[0, 0]
+    assert px[0] == 0.25 and px[1] == 0.75
