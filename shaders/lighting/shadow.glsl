@@ -1,6 +1,7 @@
 // Shadows toward a light along rd from ro (a surface point pushed off along its normal): rmSoftShadow(ro, rd,
 // tmin, tmax, k) in 0..1, classic (k * d / t, banding at low step counts) or improved (estimates the closest
 // approach between two samples; Aaltonen, iq), by RM_SHADOW; and rmHardShadow, 0 or 1. k: larger is harder.
+// Start them at rmShadowOrigin(p, n, t), which clears the hit threshold (no acne).
 #ifndef LIGHTING_SHADOW_GLSL
 #define LIGHTING_SHADOW_GLSL
 
@@ -22,6 +23,13 @@
 #define RM_SHADOW_MAX_STEP 0.5
 #endif
 
+// Where a shadow ray from a hit at p (normal n, seen from distance t) should start: pushed out by two hit
+// thresholds, because the march stops anywhere within one threshold of the surface, on either side (acne).
+vec3 rmShadowOrigin(vec3 p, vec3 n, float t)
+{
+    return p + n * (2.0 * rmHitEps(t, p));
+}
+
 // Smooth the penumbra's edge: res^2 (3 - 2 res) keeps 0 and 1 and flattens the ends.
 float rmShadowShape(float res)
 {
@@ -35,7 +43,7 @@ float rmSoftShadowClassic(vec3 ro, vec3 rd, float tmin, float tmax, float k)
     float t = tmin;
     for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
         float h = rmMap(ro + rd * t);
-        res = min(res, k * h / t);
+        res = min(res, k * h / max(t, 1e-6));
         t += clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
         if (res < 0.001 || t > tmax) break;
     }

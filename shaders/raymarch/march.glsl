@@ -10,7 +10,8 @@ struct RMHit {
     bool hit;         // a surface was reached within [tmin, tmax]
     float t;          // where: distance along rd (on a miss, where the march stopped)
     int steps;        // map() evaluations of this march
-    float d;          // map() at t, signed as the scene's (negative inside)
+    float d;          // map() at the deciding sample, signed as the scene's (negative inside); a hit's t
+                      // is that sample's t plus one final safe step of d
     bool exhausted;   // the step budget ran out before the ray hit or left [tmin, tmax]
     bool inside;      // the ray started inside a solid and marched to its inner wall
     float material;   // map(p).y at t with RM_MATERIAL, else 0
@@ -20,6 +21,38 @@ struct RMHit {
 RMHit rmPrimary = RMHit(false, 0.0, 0, 0.0, false, false, 0.0);
 bool rmHasPrimary = false;
 
+// Secant steps per hit (RM_REFINE map() calls). A hit threshold of a fraction of a pixel leaves the hit up to
+// d / sin(angle) short of the surface along a grazing ray (25 pixels at 1 degree); the distance closes almost
+// linearly along the ray, so the secant through the last two samples lands on the surface, and it is kept only if
+// it lands closer. Without a previous sample, the one plain step of d that is always safe.
+#ifndef RM_REFINE
+#define RM_REFINE 2
+#endif
+
+// (ta, da), (tb, db): the last two samples, distances in the march's sense (side * map()).
+float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, float db, bool havePrevious,
+                  inout int steps)
+{
+    float best = tb + db;        // d is a bound along any direction: this never passes the surface
+    float bestD = abs(db);
+    if (!havePrevious) return best;
+    for (int k = RM_ZERO; k < RM_REFINE; k++) {
+        float closing = da - db;             // how much nearer the surface got from a to b
+        if (closing <= 0.0 || tb <= ta) break;
+        float tc = min(tb + db * (tb - ta) / closing, tb + 64.0 * abs(db));   // no wild jump off a flat secant
+        float dc = side * rmMap(ro + rd * tc);
+        steps++;
+        if (abs(dc) >= bestD) break;
+        best = tc;
+        bestD = abs(dc);
+        ta = tb;
+        da = db;
+        tb = tc;
+        db = dc;
+    }
+    return best;
+}
+
 RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
 {
     RMHit res = RMHit(false, tmin, 0, 0.0, true, false, 0.0);
@@ -28,6 +61,7 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
     float t = tmin;
     float lastT = tmin;               // the last sample whose sphere is trusted, and its safe radius
     float lastR = 0.0;
+    float lastD = 0.0;                // side * map() there, unscaled (for the secant refinement)
     float stepLen = 0.0;              // length of the step that led to t
     float bestT = tmin;               // the best candidate so far: smallest |d| per hit threshold
     float bestRatio = 1e30;
@@ -41,9 +75,14 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
         vec3 p = ro + rd * t;
         float d = rmMap(p);
         res.steps++;
-        if (i == 0 && RM_INSIDE != 0 && d < 0.0) {
+        if (i == 0 && d < 0.0) {
+#if RM_INSIDE
             side = -1.0;
             res.inside = true;
+#else
+            res = RMHit(true, t, 1, d, false, false, rmLastMaterial);
+            break;
+#endif
         }
         float r = side * d * RM_STEP_SCALE;      // safe radius: positive ahead of the surface
         if (omega > 1.0 && abs(r) + lastR < stepLen) {
@@ -64,9 +103,11 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
         }
         if (ratio < 1.0) {
             res = RMHit(true, t, res.steps, d, false, res.inside, rmLastMaterial);
+            res.t = rmRefineHit(ro, rd, side, lastT, lastD, t, side * d, res.steps > 1, res.steps);
             break;
         }
         lastT = t;
+        lastD = side * d;
         lastR = abs(r);
         stepLen = omega * r;
         t += stepLen;
