@@ -26,7 +26,8 @@ LIMITS = {
     "normal_p95_deg": 1.0,        # the quality target
     "holes_pct": 0.01,            # the quality target
     "false_hits_pct": 0.01,       # beyond one footprint; the quality target
-    "silhouette_depth_p99_px": 1.0,  # H2 zoomed on a silhouette, where every ray grazes
+    "grazing_1deg_depth_px": 16.0,   # H1 at 1 degree: measured 13.7 (26 without the secant refinement)
+    "silhouette_depth_p99_px": 1.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 0.56
 }
 
 CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
@@ -131,14 +132,17 @@ def grazing(ctx, scene, defines):
 
 @pytest.mark.parametrize("scene", sorted(GRAZING_SCENES))
 def test_h1_grazing_rays(ctx, scene):
-    """Down to 1 degree the defaults hit within the depth target (one secant step after the hit removes the
-    d / sin(angle) shortfall of a pixel-sized threshold: 26 px at 1 degree without it, 1e-3 px with it); classic
-    tracing runs out of its 128 steps at 1 degree. At 0.1 degree both budgets run out (H12 covers what then)."""
+    """All rays from 1 degree up hit with the defaults; from 5 degrees up within the depth target, thanks to the
+    secant steps after the hit (a hit threshold of half a pixel leaves the hit d / sin(angle) short: 26 px at
+    1 degree; the secant, capped at RM_REFINE_JUMP = 16 distances so it cannot jump through a bump, leaves 13.7 px
+    there; 0.0 px from 5 degrees). Classic tracing runs out of its 128 steps at 1 degree. At 0.1 degree both
+    budgets run out (H12 covers what then)."""
     ours = grazing(ctx, scene, {})
     classic = grazing(ctx, scene, CLASSIC)
     for deg in GRAZING_DEG[1:]:
         hit, err, steps, exhausted = ours[deg]
-        assert hit and not exhausted and err < LIMITS["depth_p99_px"], (scene, deg, ours[deg])
+        assert hit and not exhausted, (scene, deg, ours[deg])
+        assert err < (LIMITS["depth_p99_px"] if deg >= 5.0 else LIMITS["grazing_1deg_depth_px"]), (deg, ours[deg])
     assert ours[0.1][3], "0.1 degrees needs more than 160 steps: the case is meant to exhaust the budget"
     assert not classic[1.0][0] and classic[1.0][3], classic[1.0]  # measured: exhausted at 128 steps, a hole
     for deg in GRAZING_DEG[2:]:
@@ -243,3 +247,87 @@ def test_h4_camera_inside(ctx, scene):
     assert percentile(normal_error_deg(n, n_ref, smooth), 95) < LIMITS["normal_p95_deg"]
     stop = probe(ctx, glsl, PINHOLE, size, {**defines, "RM_INSIDE": "0"})
     assert stop.hit.all() and not stop.inside.any() and np.nanmax(stop.t) < 1e-3
+
+
+# ---- H5: fields that are not 1-Lipschitz ------------------------------------------------------------------------
+def _oversized_cells(p):
+    """The true union of spheres of radius 0.7 repeated on a unit grid (they overlap their cells): nearest of 27."""
+    base = np.round(p)
+    offsets = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1)], float)
+    return np.min([sdf.sdSphere(p - base - o, 0.7) for o in offsets], axis=0)
+
+
+NON_LIPSCHITZ = {
+    # name: (GLSL map, float64 twin, box for the Lipschitz estimate, camera, holes at scale 1 at least)
+    "displacement": ("return opDisplace(sdSphere(p, 1.0), p, 0.25, 8.0);",
+                     lambda p: sdf.opDisplace(sdf.sdSphere(p, 1.0), p, 0.25, 8.0), (-1.6, 1.6), (0.0, 0.3, -4.0),
+                     0.5),   # measured 1.89 % holes at step scale 1, 0.135 % at 0.8, 0 at 0.6
+    "twist": ("return sdBox(opTwist(p, 4.0), vec3(0.5, 1.2, 0.15));",
+              lambda p: sdf.sdBox(sdf.opTwist(p, 4.0), (0.5, 1.2, 0.15)), (-1.5, 1.5), (0.0, 0.3, -4.0),
+              0.0),   # measured 0 holes at every scale: this view's rays cross the twist, never graze it
+    "oversized repetition": ("return sdSphere(opRepetition(p, vec3(1.0)), 0.7);", _oversized_cells, None,
+                             (0.5, 0.5, -6.2), 0.0),   # in-cell distance overestimates; measured 0 holes here
+}
+
+
+@pytest.mark.parametrize("scene", list(NON_LIPSCHITZ))
+def test_h5_non_lipschitz_fields_need_a_step_scale(ctx, scene):
+    """With RM_STEP_SCALE = 1 / L (L estimated by random pairs) no ray tunnels: no holes, no exhausted budget.
+    Displacement at scale 1 does tunnel. Depth p99 stays above the target (measured 7.7 px for displacement,
+    1.8 px for the twist): with a half-pixel threshold the ray stops on bumps it passes within half a pixel of."""
+    glsl, twin, box, ro, min_holes = NON_LIPSCHITZ[scene]
+    size, ta, focal = (96, 54), ((0.5, 0.2, 0.0) if box is None else (0.0, 0.0, 0.0)), 2.5
+    lipschitz = lipschitz_estimate(twin, *box) if box else 1.0
+    o, d = pinhole_rays(size, ro, ta, focal)
+    ref = reference_march(twin, o, d, tmax=20.0, lipschitz=1.25 * lipschitz)
+    assert not ref.exhausted.any() and 0.05 < ref.hit.mean()
+    found = {}
+    for scale in (1.0, 1.0 / lipschitz):
+        m = probe(ctx, glsl, PINHOLE, size, {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal),
+                                             "RM_STEP_SCALE": repr(scale), "RM_TMAX": "20.0", "RM_MAX_STEPS": "400"})
+        hit, t, _, _, exhausted = flat(m)
+        err = depth_error_px(t, ref.t, np.where(ref.hit, ref.t, 1.0) * 2.0 / (focal * size[1]), hit & ref.hit)
+        found[scale] = (holes_pct(hit, ref.hit), bool(exhausted.any()), percentile(err, 50))
+    print(scene, "L", round(lipschitz, 3), found)
+    holes, exhausted, depth_p50 = found[1.0 / lipschitz]
+    assert holes <= LIMITS["holes_pct"] and not exhausted and depth_p50 < LIMITS["depth_p99_px"], found
+    assert found[1.0][0] >= min_holes, found
+
+
+# ---- H6: far from the origin ------------------------------------------------------------------------------------
+def _far_scene(ctx, offset, relative):
+    """A unit sphere seen from 4 units away, everything moved by `offset` (float32 literals,
+    as a shader would hold them). relative: the shader works in camera-relative coordinates (the host subtracts the
+    camera position in double precision), so the numbers it sees are small."""
+    size, focal = (96, 54), 2.5
+    centre = np.float32(offset) * np.array([0.6, 0.3, 0.74]) / np.linalg.norm([0.6, 0.3, 0.74])
+    cam = centre + np.array([0.0, 0.5, -4.0])
+    if relative:
+        centre, cam = centre - cam, np.zeros(3)
+    centre32, cam32 = centre.astype(np.float32).astype(float), cam.astype(np.float32).astype(float)
+    glsl = f"return sdSphere(p - {vec3(centre32)}, 1.0);"
+    # The camera comes through a uniform (iMouse is zero here), as a moving camera would: with literals only, the
+    # compiler folds ro - centre into one constant and the march becomes camera-relative by accident.
+    rays = PINHOLE.replace("ro = CAM_RO;", "ro = CAM_RO + iMouse.www;")
+    m = probe(ctx, glsl, rays, size, {"CAM_RO": vec3(cam32), "CAM_TA": vec3(centre32), "RM_FOCAL": repr(focal)})
+    o, d = pinhole_rays(size, cam32, centre32, focal)
+    t_ref = ray_sphere(o, d, centre32, 1.0)
+    ref_hit = np.isfinite(t_ref)
+    hit, t, _, _, exhausted = flat(m)
+    err = depth_error_px(t, t_ref, np.where(ref_hit, t_ref, 1.0) * 2.0 / (focal * size[1]), hit & ref_hit)
+    return {"holes": holes_pct(hit, ref_hit), "false": false_hits_pct(hit, ref_hit), "p99": percentile(err, 99),
+            "exhausted": float(exhausted.mean()), "nonfinite": m.nonfinite()}
+
+
+def test_h6_far_from_the_origin(ctx):
+    """Float32 resolves 8e-3 at 1e5. Measured depth p99: 0.159 px at the origin, 0.159 at 1e2, 0.186 at 1e4, 0.93
+    at 1e5 (and 3.9 % false hits instead of 1.3 %). The ulp floor of the hit threshold keeps every ray from
+    stalling at any offset, and the same scene in camera-relative coordinates is as exact as at the origin."""
+    found = {(s, rel): _far_scene(ctx, s, rel) for s in (0.0, 1e2, 1e4, 1e5) for rel in (False, True)}
+    for (s, rel), v in found.items():
+        assert v["nonfinite"] == 0 and v["exhausted"] == 0.0, (s, rel, v)
+        if rel or s <= 1e4:
+            assert v["p99"] < LIMITS["depth_p99_px"] and v["holes"] <= LIMITS["holes_pct"], (s, rel, v)
+        if rel:
+            assert v == found[(0.0, False)]
+    assert found[(1e5, False)]["p99"] > 3 * found[(1e5, True)]["p99"]

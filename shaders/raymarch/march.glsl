@@ -28,6 +28,11 @@ bool rmHasPrimary = false;
 #ifndef RM_REFINE
 #define RM_REFINE 2
 #endif
+// The longest secant step, in units of the distance at the hit: a longer jump along a ray that only grazes a
+// bump could pass through it. 16 fully corrects rays down to about 3.6 degrees of incidence.
+#ifndef RM_REFINE_JUMP
+#define RM_REFINE_JUMP 16.0
+#endif
 
 // (ta, da), (tb, db): the last two samples, distances in the march's sense (side * map()).
 float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, float db, bool havePrevious,
@@ -39,7 +44,7 @@ float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, fl
     for (int k = RM_ZERO; k < RM_REFINE; k++) {
         float closing = da - db;             // how much nearer the surface got from a to b
         if (closing <= 0.0 || tb <= ta) break;
-        float tc = min(tb + db * (tb - ta) / closing, tb + 64.0 * abs(db));   // no wild jump off a flat secant
+        float tc = min(tb + db * (tb - ta) / closing, tb + RM_REFINE_JUMP * abs(db));
         float dc = side * rmMap(ro + rd * tc);
         steps++;
         if (abs(dc) >= bestD) break;
