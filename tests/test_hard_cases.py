@@ -331,3 +331,137 @@ def test_h6_far_from_the_origin(ctx):
         if rel:
             assert v == found[(0.0, False)]
     assert found[(1e5, False)]["p99"] > 3 * found[(1e5, True)]["p99"]
+
+
+# ---- H7: large iTime --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("wrap", [False, True])
+def test_h7_large_itime_and_host_time_wrapping(ctx, wrap):
+    """A sphere bobbing with sin(50 t) a day into a run, at a time where it moves fastest (sin(50 t) near 0):
+    float32 resolves iTime to 7.8e-3 s there and 50 t to 0.5, so the phase is off by up to 0.25 rad and the sphere
+    by up to 0.12 units (measured depth p99 5.0 px, 0.15 % holes). frame.wrap_time (--time-wrap 6.283185307179586: 2 pi is a period of
+    sin(50 t)) uploads the time modulo the period, computed in double precision, and the image is right again."""
+    size, ro, ta, focal = (96, 54), (0.0, 0.0, -4.0), (0.0, 0.0, 0.0), 2.5
+    t = 2.0 * math.pi / 50.0 * round(86400.0 * 50.0 / (2.0 * math.pi)) + 0.0021
+    state = FrameState(size=size, time=wrap_time(t, 2.0 * math.pi) if wrap else t)
+    m = probe(ctx, "return sdSphere(p - vec3(0.0, 0.5 * sin(50.0 * iTime), 0.0), 1.0);", PINHOLE, size,
+              {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal)}, state=state)
+    hit, t_gl, _, _, _ = flat(m)
+    o, d = pinhole_rays(size, ro, ta, focal)
+    t_ref = ray_sphere(o, d, (0.0, 0.5 * math.sin(50.0 * t), 0.0), 1.0)
+    ref_hit = np.isfinite(t_ref)
+    err = depth_error_px(t_gl, t_ref, np.where(ref_hit, t_ref, 1.0) * 2.0 / (focal * size[1]), hit & ref_hit)
+    if wrap:
+        assert percentile(err, 99) < LIMITS["depth_p99_px"] and holes_pct(hit, ref_hit) <= LIMITS["holes_pct"]
+    else:
+        print("H7 without wrapping: depth p99", percentile(err, 99), "holes", holes_pct(hit, ref_hit))
+        assert percentile(err, 99) > 1.0
+
+
+# ---- H8: NaN and Inf --------------------------------------------------------------------------------------------
+def test_h8_no_nonfinite_values_on_degenerate_input(ctx):
+    """Every primitive at its centre and on its axes, rays along the axes (zero direction components), normals
+    where the gradient vanishes, shadows from t = 0, AO, slab tests, zero vectors into every helper: all finite."""
+    from test_sdf_library import CASES, glsl_call
+
+    shapes = [c for c in CASES if c[3] != "op"]
+    cases = "\n".join(f"    if (gShape == {i}) return {glsl_call(name, args, kind)};"
+                      for i, (_, name, args, kind) in enumerate(shapes))
+    points = ["vec3(0.0)", "vec3(1.0, 0.0, 0.0)", "vec3(-1.0, 0.0, 0.0)", "vec3(0.0, 1.0, 0.0)", "vec3(0.0, -1.0, 0.0)",
+              "vec3(0.0, 0.0, 1.0)", "vec3(0.0, 0.0, -1.0)", "vec3(0.0, 0.5, 0.0)", "vec3(0.0, -0.5, 0.0)",
+              "vec3(1.0)", "vec3(0.0, 1e-20, 0.0)", "vec3(0.0, 0.0, 1e-30)"]
+    directions = ["vec3(1.0, 0.0, 0.0)", "vec3(-1.0, 0.0, 0.0)", "vec3(0.0, 1.0, 0.0)", "vec3(0.0, -1.0, 0.0)",
+                  "vec3(0.0, 0.0, 1.0)", "vec3(0.0, 0.0, -1.0)", "normalize(vec3(1.0))"]
+    code = f"""#include <sdf.glsl>
+#include <lighting.glsl>
+int gShape = 0;
+float map(vec3 p)
+{{
+{cases}
+    return 1e10;
+}}
+const vec3 POINTS[{len(points)}] = vec3[{len(points)}]({", ".join(points)});
+const vec3 DIRS[{len(directions)}] = vec3[{len(directions)}]({", ".join(directions)});
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{{
+    ivec2 c = ivec2(fragCoord);
+    gShape = c.x;
+    vec3 p = POINTS[c.y];
+    vec3 rd = DIRS[(c.x + c.y) % {len(directions)}];
+    float d = map(p);
+    vec3 n = rmNormal(p, 0.0);
+    RMHit h = rmMarch(p - 2.0 * rd, rd);
+    vec3 q = p - 2.0 * rd + rd * h.t;
+    vec3 n2 = rmNormal(q, h.t);
+    float light = rmSoftShadowClassic(p, rd, 0.0, 5.0, 8.0) + rmSoftShadowImproved(p, rd, 0.0, 5.0, 8.0)
+                + rmHardShadow(p, rd, 0.0, 5.0) + rmAO(p, n) + rmAO(q, vec3(0.0));
+    vec2 box = rmIntersectBox(p, rd, vec3(1.0)) + rmIntersectBox(p, vec3(0.0), vec3(1.0))
+             + rmIntersectSphere(p, rd, 1.0);
+    float misc = rmIntersectPlane(p, rd, vec3(0.0, 1.0, 0.0), 0.0) + rmSafeNormalize(vec3(0.0)).y
+               + rmBlinnPhong(n, -rd, rd, 32.0) + rmBlinnPhong(vec3(0.0), vec3(0.0), vec3(0.0), 0.0)
+               + rmSchlick(0.04, -2.0) + rmGamma(vec3(-1.0)).x + rmFog(vec3(1.0), vec3(0.0), -1.0, 0.1).x
+               + rmSky(rd, vec3(0.0)).x + rmSafeDiv(1.0, 0.0, 1e-20) * 1e-30 + rmShadowOrigin(p, n, 0.0).x;
+    fragColor = vec4(d + h.t + float(h.steps) + dot(n + n2, vec3(1.0)), light, box.x + box.y + misc, 1.0);
+}}
+"""
+    from shadertoy_local.headless import render
+
+    img = render(code, FrameState(size=(len(shapes), len(points))), target="rgba32f", ctx=ctx)
+    bad = np.argwhere(~np.isfinite(img[..., :3]))
+    assert len(bad) == 0, [(shapes[x][0], points[len(points) - 1 - y], "dal"[ch]) for y, x, ch in bad[:10]]
+
+
+def test_h8_camera_straight_down_renders_finite(ctx):
+    """setCamera looking straight down (forward parallel to up) and an odd image size, so the centre pixel's
+    ray is exactly (0, -1, 0): the whole lit image is finite."""
+    code = """#include <sdf.glsl>
+#include <lighting.glsl>
+#include <camera.glsl>
+float map(vec3 p) { return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdBox(p - vec3(0.0, 0.5, 0.0), vec3(0.5))); }
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    vec3 ro = vec3(0.0, 5.0, 0.0);
+    vec3 rd = rayDirection(setCamera(ro, vec3(0.0), 0.0), fragCoord, iResolution.xy, RM_FOCAL);
+    RMHit h = rmMarch(ro, rd);
+    vec3 col = rmSky(rd, vec3(0.0, 1.0, 0.0));
+    if (h.hit) {
+        vec3 p = ro + rd * h.t;
+        vec3 n = rmNormal(p, h.t);
+        vec3 l = vec3(0.0, 1.0, 0.0);
+        col = vec3(rmLambert(n, l) * rmSoftShadow(rmShadowOrigin(p, n, h.t), l, 0.0, 10.0, 8.0) * rmAO(p, n)
+                   + rmBlinnPhong(n, l, -rd, 16.0));
+    }
+    fragColor = vec4(rmGamma(col), 1.0);
+}
+"""
+    m = probe_march(code, (33, 33), ctx=ctx)
+    assert m.nonfinite() == 0 and m.hit.all()
+    centre = m.normal[16, 16]
+    assert np.allclose(centre, (0.0, 1.0, 0.0), atol=1e-4)
+
+
+# ---- H9: the normal epsilon -------------------------------------------------------------------------------------
+def test_h9_normal_epsilon_u_curve(ctx):
+    """Normal error against the float64 gradient on a tilted rounded box is U-shaped in the tap distance h:
+    measured p95 67 degrees at h = 1e-7 (float32 noise), 0.25 at 1e-3, 9.5 at 1e-1 (curvature). The default
+    (0.02 pixel footprints, floored at 64 ulps of |p|) sits at the bottom: measured 0.26 degrees."""
+    rot = _rot_x(25.0) @ np.array([[math.cos(0.5), 0.0, math.sin(0.5)], [0.0, 1.0, 0.0],
+                                   [-math.sin(0.5), 0.0, math.cos(0.5)]])
+    cols = ", ".join(vec3(rot[:, j]) for j in range(3))
+    glsl = f"return sdRoundBox(mat3({cols}) * p, vec3(1.0, 0.6, 0.8), 0.15);"
+
+    def twin(p):
+        return sdf.sdRoundBox(p @ rot.T, (1.0, 0.6, 0.8), 0.15)
+
+    size, ro, ta, focal = (96, 54), (0.5, 1.0, -4.0), (0.0, 0.0, 0.0), 2.5
+    o, d = pinhole_rays(size, ro, ta, focal)
+    ref = reference_march(twin, o, d)
+    n_ref = unit_gradient(twin, o + d * np.where(ref.hit, ref.t, 0.0)[:, None])
+    base = {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal)}
+    p95 = {}
+    for h in (None, 1e-7, 1e-5, 1e-3, 3e-2, 1e-1):
+        m = probe(ctx, glsl, PINHOLE, size, base if h is None else {**base, "RM_NORMAL_EPS": repr(h)})
+        hit, _, _, n, _ = flat(m)
+        p95[h] = percentile(normal_error_deg(n, n_ref, hit & ref.hit), 95)
+    best = min(v for k, v in p95.items() if k is not None)
+    assert p95[1e-7] > 10 * best and p95[1e-1] > 10 * best, p95
+    assert p95[None] < 1.5 * best and p95[None] < LIMITS["normal_p95_deg"], p95

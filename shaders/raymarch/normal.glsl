@@ -1,7 +1,8 @@
 // vec3 rmNormal(vec3 p, float t): the unit gradient of map() at p by four tetrahedral taps (RM_NORMAL_TETRA,
 // default) or six central differences (RM_NORMAL_CENTRAL), in a loop from RM_ZERO so map() is not inlined per
 // tap. The tap distance is a fraction of the pixel footprint at t (error is U-shaped in it: noise when too small,
-// rounded edges when too large), floored at a few ulps of |p|; RM_NORMAL_EPS fixes it instead.
+// rounded edges when too large; 0.02 footprints is at the bottom of the U measured in tests/test_hard_cases.py
+// H9), floored at 64 ulps of |p|; RM_NORMAL_EPS fixes it instead.
 #ifndef RAYMARCH_NORMAL_GLSL
 #define RAYMARCH_NORMAL_GLSL
 
@@ -14,7 +15,7 @@
 #define RM_NORMAL RM_NORMAL_TETRA
 #endif
 #ifndef RM_NORMAL_EPS_PIXELS
-#define RM_NORMAL_EPS_PIXELS 0.25
+#define RM_NORMAL_EPS_PIXELS 0.02
 #endif
 #ifndef RM_NORMAL_EPS_MIN
 #define RM_NORMAL_EPS_MIN 1e-5
