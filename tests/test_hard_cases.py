@@ -465,3 +465,46 @@ def test_h9_normal_epsilon_u_curve(ctx):
     best = min(v for k, v in p95.items() if k is not None)
     assert p95[1e-7] > 10 * best and p95[1e-1] > 10 * best, p95
     assert p95[None] < 1.5 * best and p95[None] < LIMITS["normal_p95_deg"], p95
+
+
+# ---- H10: shadow acne and leaks ---------------------------------------------------------------------------------
+def test_h10_shadow_acne_and_leaks(ctx):
+    """Hard shadows of a floating sphere on a floor under a grazing light (10 degrees), against the analytic answer,
+    for shadow rays started at p + n * offset: acne (lit points in shadow) and leaks (shadowed points lit) over a
+    sweep of the offset, and with rmShadowOrigin, which must have neither. Measured (acne %, leak %): offset 0:
+    (92, 0); 1e-5: (10.4, 6.4); 1e-4: (0.02, 0.66); 1e-3 to 1e-2: (0, 0); 1e-1: (1.0, 0.18). Pixels whose
+    reference shadow ray passes within 0.01 of the sphere (the shadow's edge) are not judged."""
+    size, ro, ta, focal = (96, 54), (0.0, 2.5, -3.5), (0.0, 0.3, 0.5), 2.5
+    light = np.array([-math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), -0.2])
+    light /= np.linalg.norm(light)
+    centre, radius = np.array([-1.0, 0.6, 0.3]), 0.5
+    glsl = f"return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdSphere(p - {vec3(centre)}, {radius!r}));"
+    shade = (f"rmHardShadow(p + n * SHADOW_OFFSET, {vec3(light)}, 0.0, 20.0), "
+             f"rmHardShadow(rmShadowOrigin(p, n, h.t), {vec3(light)}, 0.0, 20.0), 0.0")
+    o, d = pinhole_rays(size, ro, ta, focal)
+    t_floor = ray_plane(o, d, (0.0, 1.0, 0.0), 0.0)
+    t_ball = ray_sphere(o, d, centre, radius)
+    t_ref = np.minimum(t_floor, t_ball)
+    on_ball = t_ball < t_floor
+    p_ref = o + d * np.where(np.isfinite(t_ref), t_ref, 0.0)[:, None]
+    to_light = np.broadcast_to(light, p_ref.shape)
+    ball_normal = (p_ref - centre) / radius
+    clearance, _ = sphere_clearance(p_ref, to_light, centre, radius)
+    behind = np.sum((centre - p_ref) * light, axis=1) < 0.0   # the sphere is behind the light direction
+    lit_ref = np.where(on_ball, ball_normal @ light > 0.0, (clearance > 0.0) | behind)
+    # On the ball only the lit side is judged: its far side is dark by the Lambert term whatever the shadow says.
+    judged = np.isfinite(t_ref) & np.where(on_ball, ball_normal @ light > 0.05, (np.abs(clearance) > 0.01) | behind)
+    found = {}
+    for offset in (0.0, 1e-5, 1e-4, 1e-3, 3e-3, 1e-2, 1e-1):
+        m = probe(ctx, glsl, PINHOLE, size, {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal),
+                                             "SHADOW_OFFSET": repr(offset)}, shade=shade)
+        swept, origin = m.color[..., 0].ravel() > 0.5, m.color[..., 1].ravel() > 0.5
+        _, t, _, _, _ = flat(m)
+        judged &= np.abs(t - t_ref) < 0.5 * t_ref * 2.0 / (focal * size[1])  # same primary surface point
+        for name, lit in ((offset, swept), ("rmShadowOrigin", origin)):
+            acne = 100.0 * np.count_nonzero(judged & lit_ref & ~lit) / judged.sum()
+            leak = 100.0 * np.count_nonzero(judged & ~lit_ref & lit) / judged.sum()
+            found[name] = (round(acne, 3), round(leak, 3))
+    print("H10 (acne %, leak %):", found)
+    assert found["rmShadowOrigin"] == (0.0, 0.0), found
+    assert judged.mean() > 0.8 and (~lit_ref & judged).mean() > 0.05

@@ -1,7 +1,7 @@
 // Shadows toward a light along rd from ro (a surface point pushed off along its normal): rmSoftShadow(ro, rd,
 // tmin, tmax, k) in 0..1, classic (k * d / t, banding at low step counts) or improved (estimates the closest
 // approach between two samples; Aaltonen, iq), by RM_SHADOW; and rmHardShadow, 0 or 1. k: larger is harder.
-// Start them at rmShadowOrigin(p, n, t), which clears the hit threshold (no acne).
+// Start them at rmShadowOrigin(p, n, t), which clears the hit's float32 residual (no acne).
 #ifndef LIGHTING_SHADOW_GLSL
 #define LIGHTING_SHADOW_GLSL
 
@@ -23,11 +23,18 @@
 #define RM_SHADOW_MAX_STEP 0.5
 #endif
 
-// Where a shadow ray from a hit at p (normal n, seen from distance t) should start: pushed out by two hit
-// thresholds, because the march stops anywhere within one threshold of the surface, on either side (acne).
+// Where a shadow ray from a hit at p (normal n, seen from distance t) should start: pushed out by RM_SHADOW_BIAS
+// (scene units), RM_SHADOW_BIAS_PIXELS footprints or 256 ulps of |p|, whichever is largest, past the float32
+// residual of the hit (acne). The sweep in tests/test_hard_cases.py (H10) found 1e-3 free of acne and leaks.
+#ifndef RM_SHADOW_BIAS
+#define RM_SHADOW_BIAS 1e-3
+#endif
+#ifndef RM_SHADOW_BIAS_PIXELS
+#define RM_SHADOW_BIAS_PIXELS 0.01
+#endif
 vec3 rmShadowOrigin(vec3 p, vec3 n, float t)
 {
-    return p + n * (2.0 * rmHitEps(t, p));
+    return p + n * max(max(RM_SHADOW_BIAS, RM_SHADOW_BIAS_PIXELS * rmFootprint(t)), rmUlpFloor(p, 256.0));
 }
 
 // Smooth the penumbra's edge: res^2 (3 - 2 res) keeps 0 and 1 and flattens the ends.
