@@ -508,3 +508,42 @@ def test_h10_shadow_acne_and_leaks(ctx):
     print("H10 (acne %, leak %):", found)
     assert found["rmShadowOrigin"] == (0.0, 0.0), found
     assert judged.mean() > 0.8 and (~lit_ref & judged).mean() > 0.05
+
+
+# ---- H11: banding in soft shadows -------------------------------------------------------------------------------
+def roughness(img, mask):
+    """Mean |discrete Laplacian| over the mask: steps (bands) in a smooth gradient raise it."""
+    lap = np.zeros_like(img)
+    lap[1:-1, 1:-1] = (4.0 * img[1:-1, 1:-1] - img[:-2, 1:-1] - img[2:, 1:-1] - img[1:-1, :-2] - img[1:-1, 2:])
+    return float(np.abs(lap)[mask].mean())
+
+
+def test_h11_soft_shadow_banding(ctx):
+    """The penumbra of a sphere on a floor at 8, 16 and 32 steps (of at most 1.0), against the continuous minimum
+    of k * h / t (the classic shadow at 4000 steps of at most 0.005). Banding shows as roughness (mean |Laplacian|)
+    above the reference's. Measured (mean |error|, roughness excess) at 16 steps: classic (0.0046, +0.0025),
+    improved (0.085, -0.043): the improved shadow has no bands but is darker, because it takes the occluder's
+    nearest point for a fixed point between samples and so estimates a closer approach. At 8 steps both are
+    wrong (mean error 0.37 and 0.42): the budget does not reach the sphere."""
+    size, ro, ta, focal = (96, 54), (0.0, 2.0, -3.5), (0.0, 0.0, 0.5), 2.5
+    light = np.array([-0.6, 0.7, 0.35]) / np.linalg.norm([-0.6, 0.7, 0.35])
+    glsl = "return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdSphere(p - vec3(-0.6, 0.7, 0.4), 0.45));"
+    shade = (f"rmSoftShadowClassic(rmShadowOrigin(p, n, h.t), {vec3(light)}, 0.0, 10.0, 4.0), "
+             f"rmSoftShadowImproved(rmShadowOrigin(p, n, h.t), {vec3(light)}, 0.0, 10.0, 4.0), 0.0")
+    base = {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal)}
+    converged = probe(ctx, glsl, PINHOLE, size, {**base, "RM_SHADOW_STEPS": "4000", "RM_SHADOW_MIN_STEP": "0.0005",
+                                                 "RM_SHADOW_MAX_STEP": "0.005"}, shade=shade).color
+    errors = {}
+    reference = converged[..., 0]                      # the continuous minimum of k * h / t along the ray
+    penumbra = (reference > 0.02) & (reference < 0.98)
+    penumbra[[0, -1], :] = penumbra[:, [0, -1]] = False
+    assert penumbra.mean() > 0.01
+    for steps in (8, 16, 32):
+        got = probe(ctx, glsl, PINHOLE, size, {**base, "RM_SHADOW_STEPS": str(steps), "RM_SHADOW_MAX_STEP": "1.0"},
+                    shade=shade).color
+        for ch, name in ((0, "classic"), (1, "improved")):
+            errors[(name, steps)] = (round(float(np.abs(got[..., ch] - reference)[penumbra].mean()), 4),
+                                     round(roughness(got[..., ch], penumbra) - roughness(reference, penumbra), 4))
+    for steps in (16, 32):
+        assert errors[("improved", steps)][1] < min(errors[("classic", steps)][1], 0.0), errors
+        assert errors[("classic", steps)][0] < 0.01 and errors[("improved", steps)][0] < 0.1, errors

@@ -61,20 +61,23 @@ float rmSoftShadowImproved(vec3 ro, vec3 rd, float tmin, float tmax, float k)
 {
     float res = 1.0;
     float t = tmin;
-    float prevH = 1e10;
+    float prevH = 0.0;    // distance at the previous sample, and the step taken from it (0: no sample yet)
+    float stepLen = 0.0;
     for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
         float h = rmMap(ro + rd * t);
         if (h < 0.0) {
             res = 0.0;
             break;
         }
-        // The spheres of radius prevH (one step back) and h meet at y along the ray before t, where the
-        // distance to the occluder is about sqrt(h^2 - y^2): a closer estimate than h at t itself.
-        float y = h * h / (2.0 * prevH);
+        // The spheres of radius prevH (stepLen back) and h meet in a plane y before t; the occluder's closest
+        // approach to the ray lies about there, at distance sqrt(h^2 - y^2): closer than h at t itself.
+        // (iq's h^2 / (2 prevH) is this y when the step equals prevH; the general form survives clamped steps.)
+        float y = stepLen > 0.0 ? clamp((h * h - prevH * prevH + stepLen * stepLen) / (2.0 * stepLen), 0.0, h) : 0.0;
         float d = sqrt(max(h * h - y * y, 0.0));
         res = min(res, k * d / max(t - y, 1e-6));
         prevH = h;
-        t += clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
+        stepLen = clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
+        t += stepLen;
         if (res < 0.001 || t > tmax) break;
     }
     return rmShadowShape(res);
