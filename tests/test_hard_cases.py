@@ -547,3 +547,41 @@ def test_h11_soft_shadow_banding(ctx):
     for steps in (16, 32):
         assert errors[("improved", steps)][1] < min(errors[("classic", steps)][1], 0.0), errors
         assert errors[("classic", steps)][0] < 0.01 and errors[("improved", steps)][0] < 0.1, errors
+
+
+# ---- H12: the step budget runs out ------------------------------------------------------------------------------
+def test_h12_step_budget_policies(ctx):
+    """A low camera over a floor toward the horizon with a sphere, at a budget of 24 steps (grazing rays need
+    more): the fraction of exhausted rays, and what each policy makes of them. Misses leave holes; 'last t' hits
+    everything, at the wrong depth; the best candidate accepts a ray only where it came within RM_BEST_ACCEPT hit
+    thresholds of a surface. Measured (% of pixels): 26.8 % exhausted; miss: 9.6 holes, 0 false hits, 0.23 off
+    by more than a pixel in depth; last t: 0 holes, 15.8 false, 9.9 off in depth; best candidate: 1.4 holes, 0.9
+    false, 8.5 off in depth. The best candidate trades holes for depth error on grazing floor rays (its t is where
+    the ray came closest, short of the floor): shaded as floor, not as sky."""
+    size, ro, ta, focal = (96, 54), (0.0, 0.4, -3.0), (0.0, 0.3, 0.0), 2.5
+    glsl = "return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdSphere(p - vec3(0.4, 0.6, 1.0), 0.6));"
+    o, d = pinhole_rays(size, ro, ta, focal)
+    t_floor = ray_plane(o, d, (0.0, 1.0, 0.0), 0.0)
+    t_ball = ray_sphere(o, d, (0.4, 0.6, 1.0), 0.6)
+    t_ref = np.minimum(t_floor, t_ball)
+    t_ref = np.where(t_ref <= 100.0, t_ref, np.inf)
+    ref_hit = np.isfinite(t_ref)
+    ball_clear, t_close = sphere_clearance(o, d, (0.4, 0.6, 1.0), 0.6)
+    # A ray that misses passes the floor closest at its origin (it rises) and the ball at t_close.
+    clearance = np.where(ball_clear < o[:, 1], ball_clear, o[:, 1])
+    footprint = np.where(ball_clear < o[:, 1], np.maximum(t_close, 1e-3), 1e-3) * 2.0 / (focal * size[1])
+    found = {}
+    for policy in ("RM_BUDGET_MISS", "RM_BUDGET_LAST", "RM_BUDGET_BEST"):
+        m = probe(ctx, glsl, PINHOLE, size, {"CAM_RO": vec3(ro), "CAM_TA": vec3(ta), "RM_FOCAL": repr(focal),
+                                             "RM_MAX_STEPS": "24", "RM_BUDGET_POLICY": policy})
+        hit, t, _, _, exhausted = flat(m)
+        both = hit & ref_hit
+        err = depth_error_px(t, t_ref, np.where(ref_hit, t_ref, 1.0) * 2.0 / (focal * size[1]), both)
+        found[policy] = {"exhausted": round(100.0 * exhausted.mean(), 2), "holes": round(holes_pct(hit, ref_hit), 3),
+                         "false": round(false_hits_pct(hit, ref_hit, clearance, footprint), 3),
+                         "depth>1px": round(100.0 * np.count_nonzero(err > 1.0) / hit.size, 3)}
+    assert found["RM_BUDGET_MISS"]["exhausted"] > 5.0  # the case is hard for this budget
+    assert len({v["exhausted"] for v in found.values()}) == 1  # the policies decide after the same march
+    best, miss, last = found["RM_BUDGET_BEST"], found["RM_BUDGET_MISS"], found["RM_BUDGET_LAST"]
+    assert best["holes"] < 0.25 * miss["holes"] and best["false"] < 0.1 * last["false"], found
+    assert miss["false"] == 0.0 and last["holes"] == 0.0, found
