@@ -1,4 +1,4 @@
-// sdf.glsl: the whole signed-distance library in one include (primitives and operators).
+// sdf.glsl: the whole signed-distance library in one include (primitives, operators, domain and modifiers).
 // Conventions (y up, units, exact or bound) are in sdf/README.md; each file can also be
 // included on its own, and every file has an include guard, so repeats are harmless.
 #ifndef SDF_GLSL
@@ -37,5 +37,13 @@
 #include "sdf/2d.glsl"
 #include "sdf/axis_frame.glsl"
 #include "sdf/operators.glsl"
+#include "sdf/round_onion.glsl"
+#include "sdf/elongate.glsl"
+#include "sdf/revolution_extrusion.glsl"
+#include "sdf/symmetry.glsl"
+#include "sdf/repetition.glsl"
+#include "sdf/deform.glsl"
+#include "sdf/scale.glsl"
+#include "sdf/material.glsl"
 
 #endif

@@ -17,8 +17,15 @@ import shadertoy_local.sdf as sdf
 from shadertoy_local.frame import FrameState, wrap_time
 from shadertoy_local.metrics import depth_error_px, false_hits_pct, holes_pct, normal_error_deg, percentile
 from shadertoy_local.probe import MarchProbe, probe_march
-from shadertoy_local.sdf.trace import gradient, lipschitz_estimate, ray_box, ray_plane, ray_sphere, \
-    reference_march, sphere_clearance
+from shadertoy_local.sdf.trace import (
+    gradient,
+    lipschitz_estimate,
+    ray_box,
+    ray_plane,
+    ray_sphere,
+    reference_march,
+    sphere_clearance,
+)
 
 # Every threshold of this file (measured values on llvmpipe, LLVM 15, in the comments).
 LIMITS = {
@@ -90,7 +97,7 @@ def unit_gradient(f, p, h=None):
 
 
 def vec3(v) -> str:
-    return "vec3(%s)" % ", ".join(repr(float(x)) for x in v)
+    return f"vec3({', '.join(repr(float(x)) for x in v)})"
 
 
 def probe(ctx, map_code, rays, size, defines=None, extra="", shade="0.5 + 0.5 * n", state=None) -> MarchProbe:
@@ -338,8 +345,9 @@ def test_h6_far_from_the_origin(ctx):
 def test_h7_large_itime_and_host_time_wrapping(ctx, wrap):
     """A sphere bobbing with sin(50 t) a day into a run, at a time where it moves fastest (sin(50 t) near 0):
     float32 resolves iTime to 7.8e-3 s there and 50 t to 0.5, so the phase is off by up to 0.25 rad and the sphere
-    by up to 0.12 units (measured depth p99 5.0 px, 0.15 % holes). frame.wrap_time (--time-wrap 6.283185307179586: 2 pi is a period of
-    sin(50 t)) uploads the time modulo the period, computed in double precision, and the image is right again."""
+    by up to 0.12 units (measured depth p99 5.0 px, 0.15 % holes). frame.wrap_time (--time-wrap
+    6.283185307179586: 2 pi is a period of sin(50 t)) uploads the time modulo the period, computed in double
+    precision, and the image is right again."""
     size, ro, ta, focal = (96, 54), (0.0, 0.0, -4.0), (0.0, 0.0, 0.0), 2.5
     t = 2.0 * math.pi / 50.0 * round(86400.0 * 50.0 / (2.0 * math.pi)) + 0.0021
     state = FrameState(size=size, time=wrap_time(t, 2.0 * math.pi) if wrap else t)

@@ -67,7 +67,7 @@ CASES: list[tuple[str, str, tuple, str]] = [
     ("sdPyramid", "sdPyramid", (1.3,), "exact"),
     ("sdEllipsoid", "sdEllipsoid", ((1.0, 0.5, 0.3),), "bound"),
     ("udTriangle", "udTriangle", ((-0.7, -0.2, 0.1), (0.8, 0.1, -0.3), (0.1, 0.9, 0.5)), "surface"),
-    ("udQuad", "udQuad", ((-0.8, -0.5, 0.2), (0.7, -0.5, 0.2), (0.6, 0.6, -0.3), (-0.5, 0.7, -0.3)), "surface"),
+    ("udQuad", "udQuad", ((-0.8, -0.5, 0.2), (0.7, -0.5, 0.2), (0.85, 0.7, -0.3), (-0.5, 0.7, -0.3)), "surface"),
     ("sdCircle", "sdCircle", (0.8,), "2d"),
     ("sdBox2D", "sdBox2D", ((0.9, 0.4),), "2d"),
     ("sdSegment", "sdSegment", ((-0.6, 0.2), (0.7, -0.4)), "2d"),

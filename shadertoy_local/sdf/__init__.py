@@ -1,8 +1,9 @@
 """Float64 twins of the GLSL distance library in shaders/sdf/: same names, argument orders and meanings.
 
-Each function takes points of shape (N, 3) (or (N, 2) for the 2D ones; the operators take arrays of
-distances) and returns float64 of shape (N,). Use them to check a shader's distances, to place
-objects from Python, or to sample a scene on the CPU.
+Each function takes points of shape (N, 3) (or (N, 2) for the 2D ones; the operators and modifiers take arrays
+of distances) and returns float64 of shape (N,); the point transforms (opTwist, opRepetition, ...) return the
+points at which to evaluate a primitive, and the material helpers (N, 2) rows like GLSL's vec2. Use them to
+check a shader's distances, to place objects from Python, or to sample a scene on the CPU.
 
 Example:
     >>> import numpy as np
@@ -11,6 +12,36 @@ Example:
     array([1.])
 """
 
+from .camera import cameraPixelAngle, orbitAngles, orbitCamera, orbitPosition, rayDirection, setCamera
+from .domain import (
+    bend_lipschitz,
+    opCheapBend,
+    opElongate,
+    opElongateExact,
+    opLimitedRepetition,
+    opRepetition,
+    opRevolution,
+    opScaleDistance,
+    opScalePoint,
+    opSymX,
+    opSymXZ,
+    opTwist,
+    twist_lipschitz,
+)
+from .modifiers import (
+    opDisplace,
+    opExtrusion,
+    opIntersectionMat,
+    opOnion,
+    opRound,
+    opSmoothIntersectionBlend,
+    opSmoothSubtractionBlend,
+    opSmoothUnionBlend,
+    opSmoothUnionMat,
+    opSubtractionMat,
+    opUnionMat,
+)
+from .noise import fbm, fbm_lipschitz, gradientNoise, hashCell, hashToFloat, pcgHash, valueNoise
 from .operators import (
     opIntersection,
     opSmoothIntersection,
@@ -54,15 +85,77 @@ from .primitives import (
     udQuad,
     udTriangle,
 )
+from .quat import (
+    qConjugate,
+    qFromAxisAngle,
+    qFromEuler,
+    qFromEulerDeg,
+    qInverse,
+    qMul,
+    qRotate,
+    qToInverseMat3,
+    qToMat3,
+    rot2D,
+    rotX,
+    rotY,
+    rotZ,
+)
 
 __all__ = [
+    "bend_lipschitz",
+    "cameraPixelAngle",
+    "fbm",
+    "fbm_lipschitz",
+    "gradientNoise",
+    "hashCell",
+    "hashToFloat",
+    "opCheapBend",
+    "opDisplace",
+    "opElongate",
+    "opElongateExact",
+    "opExtrusion",
     "opIntersection",
+    "opIntersectionMat",
+    "opLimitedRepetition",
+    "opOnion",
+    "opRepetition",
+    "opRevolution",
+    "opRound",
+    "opScaleDistance",
+    "opScalePoint",
     "opSmoothIntersection",
+    "opSmoothIntersectionBlend",
     "opSmoothSubtraction",
+    "opSmoothSubtractionBlend",
     "opSmoothUnion",
+    "opSmoothUnionBlend",
+    "opSmoothUnionMat",
     "opSubtraction",
+    "opSubtractionMat",
+    "opSymX",
+    "opSymXZ",
+    "opTwist",
     "opUnion",
+    "opUnionMat",
     "opXor",
+    "orbitAngles",
+    "orbitCamera",
+    "orbitPosition",
+    "pcgHash",
+    "qConjugate",
+    "qFromAxisAngle",
+    "qFromEuler",
+    "qFromEulerDeg",
+    "qInverse",
+    "qMul",
+    "qRotate",
+    "qToInverseMat3",
+    "qToMat3",
+    "rayDirection",
+    "rot2D",
+    "rotX",
+    "rotY",
+    "rotZ",
     "sdBox",
     "sdBox2D",
     "sdBoxFrame",
@@ -95,6 +188,9 @@ __all__ = [
     "sdTriPrism",
     "sdVerticalCapsule",
     "sdVesicaSegment",
+    "setCamera",
+    "twist_lipschitz",
     "udQuad",
     "udTriangle",
+    "valueNoise",
 ]
