@@ -530,9 +530,10 @@ def test_h11_soft_shadow_banding(ctx):
     """The penumbra of a sphere on a floor at 8, 16 and 32 steps (of at most 1.0), against the continuous minimum
     of k * h / t (the classic shadow at 4000 steps of at most 0.005). Banding shows as roughness (mean |Laplacian|)
     above the reference's. Measured (mean |error|, roughness excess) at 16 steps: classic (0.0046, +0.0025),
-    improved (0.085, -0.043): the improved shadow has no bands but is darker, because it takes the occluder's
-    nearest point for a fixed point between samples and so estimates a closer approach. At 8 steps both are
-    wrong (mean error 0.37 and 0.42): the budget does not reach the sphere."""
+    improved (0.037, -0.014): the improved shadow has no bands but is a little darker, because it takes the
+    occluder's nearest point for a fixed point between samples and so estimates a closer approach. At 8 steps
+    both are wrong (mean error 0.37): the budget does not reach the sphere. Where the reference is fully lit the
+    improved shadow must be too (an earlier variant of its estimate turned surfaces black near the start)."""
     size, ro, ta, focal = (96, 54), (0.0, 2.0, -3.5), (0.0, 0.0, 0.5), 2.5
     light = np.array([-0.6, 0.7, 0.35]) / np.linalg.norm([-0.6, 0.7, 0.35])
     glsl = "return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdSphere(p - vec3(-0.6, 0.7, 0.4), 0.45));"
@@ -552,9 +553,12 @@ def test_h11_soft_shadow_banding(ctx):
         for ch, name in ((0, "classic"), (1, "improved")):
             errors[(name, steps)] = (round(float(np.abs(got[..., ch] - reference)[penumbra].mean()), 4),
                                      round(roughness(got[..., ch], penumbra) - roughness(reference, penumbra), 4))
+        if steps >= 16:
+            lit = reference >= 0.999
+            assert lit.mean() > 0.5 and (got[..., 1][lit] > 0.9).mean() > 0.999
     for steps in (16, 32):
         assert errors[("improved", steps)][1] < min(errors[("classic", steps)][1], 0.0), errors
-        assert errors[("classic", steps)][0] < 0.01 and errors[("improved", steps)][0] < 0.1, errors
+        assert errors[("classic", steps)][0] < 0.01 and errors[("improved", steps)][0] < 0.05, errors
 
 
 # ---- H12: the step budget runs out ------------------------------------------------------------------------------

@@ -61,22 +61,24 @@ float rmSoftShadowImproved(vec3 ro, vec3 rd, float tmin, float tmax, float k)
 {
     float res = 1.0;
     float t = tmin;
-    float prevH = 0.0;    // distance at the previous sample, and the step taken from it (0: no sample yet)
-    float stepLen = 0.0;
+    float prevH = 0.0;      // the previous sample's distance, and whether the step from it was a plain one
+    bool plainStep = false;
     for (int i = RM_ZERO; i < RM_SHADOW_STEPS; i++) {
         float h = rmMap(ro + rd * t);
         if (h < 0.0) {
             res = 0.0;
             break;
         }
-        // The spheres of radius prevH (stepLen back) and h meet in a plane y before t; the occluder's closest
-        // approach to the ray lies about there, at distance sqrt(h^2 - y^2): closer than h at t itself.
-        // (iq's h^2 / (2 prevH) is this y when the step equals prevH; the general form survives clamped steps.)
-        float y = stepLen > 0.0 ? clamp((h * h - prevH * prevH + stepLen * stepLen) / (2.0 * stepLen), 0.0, h) : 0.0;
+        // After a step of prevH (not lengthened by the minimum step), the previous sample's sphere and this
+        // one meet in a plane y = h^2 / (2 prevH) before t; the occluder's closest approach to the ray lies about
+        // there, at sqrt(h^2 - y^2), closer than h at t itself. After a lengthened step the spheres need not meet
+        // and say nothing (using y anyway turns surfaces black where the ray leaves them): the classic term.
+        float y = plainStep ? min(h * h / (2.0 * prevH), h) : 0.0;
         float d = sqrt(max(h * h - y * y, 0.0));
         res = min(res, k * d / max(t - y, 1e-6));
+        float stepLen = clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
+        plainStep = stepLen <= h;
         prevH = h;
-        stepLen = clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
         t += stepLen;
         if (res < 0.001 || t > tmax) break;
     }
