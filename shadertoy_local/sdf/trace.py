@@ -78,10 +78,10 @@ def ray_box(ro: Array, rd: Array, c: Vec, b: Vec) -> tuple[Array, Array]:
     # A zero component: inside the slab the interval is all of t, outside it is empty.
     parallel = rd == 0.0
     inside = (ro >= lo_corner) & (ro <= hi_corner)
-    t1 = np.where(parallel, np.where(inside, -np.inf, np.inf), t1)
-    t2 = np.where(parallel, np.where(inside, np.inf, -np.inf), t2)
-    near = np.max(np.minimum(t1, t2), axis=1)
-    far = np.min(np.maximum(t1, t2), axis=1)
+    enter = np.where(parallel, np.where(inside, -np.inf, np.inf), np.minimum(t1, t2))
+    leave = np.where(parallel, np.where(inside, np.inf, -np.inf), np.maximum(t1, t2))
+    near = np.max(enter, axis=1)
+    far = np.min(leave, axis=1)
     miss = (near > far) | (far < 0.0)
     return np.where(miss, np.inf, near), np.where(miss, np.inf, far)
 
