@@ -35,6 +35,16 @@ LIMITS = {
     "false_hits_pct": 0.01,       # beyond one footprint; the quality target
     "grazing_1deg_depth_px": 16.0,   # H1 at 1 degree: measured 13.7 (26 without the secant refinement)
     "silhouette_depth_p99_px": 1.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 0.56
+    "dilation_px": 0.5 * 1.05,    # H2: farthest false hit from the surface = RM_EPS_PIXELS; measured 0.49
+    "outward_normals": 0.99,      # H4: fraction of inner-wall normals pointing out of the solid; 8 of 5184 not
+    "far_degradation": 3.0,       # H6: absolute coordinates at 1e5 vs camera-relative, depth p99; measured 5.9x
+    "unwrapped_depth_px": 1.0,    # H7: without host wrapping the error must show; measured 5.0 px
+    "u_curve_walls": 10.0,        # H9: both ends of the sweep vs its best; measured 265x and 37x
+    "u_curve_default": 1.5,       # H9: the default vs the sweep's best; measured 1.04x
+    "shadow_converged_err": 0.01, # H11 classic at 16-32 steps vs converged; measured 0.0046
+    "shadow_improved_err": 0.05,  # H11 improved's darkening; measured 0.037
+    "best_vs_miss_holes": 0.25,   # H12: best candidate's holes / miss policy's; measured 0.14
+    "best_vs_last_false": 0.1,    # H12: best candidate's false hits / last-t policy's; measured 0.056
 }
 
 CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
@@ -175,7 +185,7 @@ def test_h2_near_misses(ctx, camera):
     assert false_hits_pct(hit, ref_hit, clearance, footprint) == 0.0
     false = hit & ~ref_hit
     if false.any():
-        assert (clearance[false] / footprint[false]).max() <= 0.5 * 1.05
+        assert (clearance[false] / footprint[false]).max() <= LIMITS["dilation_px"]
     assert ref_hit.sum() > 100 and (~ref_hit).sum() > 100
     t_ref = ray_sphere(o, d, (0, 0, 0), 1.0)
     both = hit & ref_hit
@@ -246,7 +256,7 @@ def test_h4_camera_inside(ctx, scene):
     n_ref = unit_gradient(twin, o + d * ref.t[:, None])
     # Away from the rooms' inner edges the normal points out of the solid, away from the camera; within a tap of
     # an edge it may be the other wall's (8 of 5184 pixels in the box room).
-    assert np.mean(np.sum(n * d, axis=1) > 0.0) > 0.99
+    assert np.mean(np.sum(n * d, axis=1) > 0.0) > LIMITS["outward_normals"]
     # Within a pixel of the rooms' edges there is no single normal: judge the pixels whose reference normal
     # holds across the footprint.
     smooth = hit & (normal_error_deg(n_ref, unit_gradient(twin, o + d * ref.t[:, None], footprint), hit) < 1.0)
@@ -337,7 +347,7 @@ def test_h6_far_from_the_origin(ctx):
             assert v["p99"] < LIMITS["depth_p99_px"] and v["holes"] <= LIMITS["holes_pct"], (s, rel, v)
         if rel:
             assert v == found[(0.0, False)]
-    assert found[(1e5, False)]["p99"] > 3 * found[(1e5, True)]["p99"]
+    assert found[(1e5, False)]["p99"] > LIMITS["far_degradation"] * found[(1e5, True)]["p99"]
 
 
 # ---- H7: large iTime --------------------------------------------------------------------------------------------
@@ -362,7 +372,7 @@ def test_h7_large_itime_and_host_time_wrapping(ctx, wrap):
         assert percentile(err, 99) < LIMITS["depth_p99_px"] and holes_pct(hit, ref_hit) <= LIMITS["holes_pct"]
     else:
         print("H7 without wrapping: depth p99", percentile(err, 99), "holes", holes_pct(hit, ref_hit))
-        assert percentile(err, 99) > 1.0
+        assert percentile(err, 99) > LIMITS["unwrapped_depth_px"]
 
 
 # ---- H8: NaN and Inf --------------------------------------------------------------------------------------------
@@ -471,8 +481,9 @@ def test_h9_normal_epsilon_u_curve(ctx):
         hit, _, _, n, _ = flat(m)
         p95[h] = percentile(normal_error_deg(n, n_ref, hit & ref.hit), 95)
     best = min(v for k, v in p95.items() if k is not None)
-    assert p95[1e-7] > 10 * best and p95[1e-1] > 10 * best, p95
-    assert p95[None] < 1.5 * best and p95[None] < LIMITS["normal_p95_deg"], p95
+    walls = LIMITS["u_curve_walls"]
+    assert p95[1e-7] > walls * best and p95[1e-1] > walls * best, p95
+    assert p95[None] < LIMITS["u_curve_default"] * best and p95[None] < LIMITS["normal_p95_deg"], p95
 
 
 # ---- H10: shadow acne and leaks ---------------------------------------------------------------------------------
@@ -558,7 +569,8 @@ def test_h11_soft_shadow_banding(ctx):
             assert lit.mean() > 0.5 and (got[..., 1][lit] > 0.9).mean() > 0.999
     for steps in (16, 32):
         assert errors[("improved", steps)][1] < min(errors[("classic", steps)][1], 0.0), errors
-        assert errors[("classic", steps)][0] < 0.01 and errors[("improved", steps)][0] < 0.05, errors
+        assert errors[("classic", steps)][0] < LIMITS["shadow_converged_err"], errors
+        assert errors[("improved", steps)][0] < LIMITS["shadow_improved_err"], errors
 
 
 # ---- H12: the step budget runs out ------------------------------------------------------------------------------
@@ -595,5 +607,6 @@ def test_h12_step_budget_policies(ctx):
     assert found["RM_BUDGET_MISS"]["exhausted"] > 5.0  # the case is hard for this budget
     assert len({v["exhausted"] for v in found.values()}) == 1  # the policies decide after the same march
     best, miss, last = found["RM_BUDGET_BEST"], found["RM_BUDGET_MISS"], found["RM_BUDGET_LAST"]
-    assert best["holes"] < 0.25 * miss["holes"] and best["false"] < 0.1 * last["false"], found
+    assert best["holes"] < LIMITS["best_vs_miss_holes"] * miss["holes"], found
+    assert best["false"] < LIMITS["best_vs_last_false"] * last["false"], found
     assert miss["false"] == 0.0 and last["holes"] == 0.0, found
