@@ -12,7 +12,7 @@ import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import IO, TYPE_CHECKING, NoReturn
 
 from . import __version__
 from .errors import IncludeError, ShaderCompileError, ShadertoyLocalError
@@ -310,9 +310,64 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--min-psnr", type=_finite_float, metavar="DB", help="smallest PSNR in dB")
     cmp.set_defaults(func=_cmd_compare)
 
+    sc = sub.add_parser("scene", help="scene files: compile one to GLSL, or import the course's scene list",
+                        description="Scene files (.toml, or .json with the same structure; schema: docs/scenes.md) "
+                                    "also work wherever a shader goes: render, run (reloads on save), record.")
+    scene_sub = sc.add_subparsers(dest="scene_command", metavar="ACTION", parser_class=_Parser)
+    scene_sub.required = True
+    comp = scene_sub.add_parser("compile", help="write the GLSL a scene file compiles to (readable, editable)")
+    comp.add_argument("scene", metavar="SCENE", help="a scene file (.toml or .json)")
+    comp.add_argument("-o", "--output", metavar="OUT.glsl", help="where to write it (default: standard output)")
+    comp.add_argument("--force", action="store_true", help="overwrite an existing output")
+    comp.set_defaults(func=_cmd_scene_compile)
+    imp = scene_sub.add_parser("import-course", help="convert the course's scene list (course-scenes.json) into "
+                                                     "one scene file per scene")
+    imp.add_argument("json", metavar="COURSE.json")
+    imp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the scene files")
+    imp.set_defaults(func=_cmd_scene_import)
+
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
     return parser
+
+
+def _cmd_scene_compile(args: argparse.Namespace) -> int:
+    from .encode import atomic_write
+    from .scene import compile_scene, load_scene
+
+    path = Path(args.scene)
+    if not path.is_file():
+        raise ShadertoyLocalError(f"{path}: no such scene file")
+    glsl = compile_scene(load_scene(path))
+    if not args.output:
+        sys.stdout.write(glsl)
+        return EXIT_OK
+    out = Path(args.output)
+    if out.suffix.lower() not in (".glsl", ".frag"):
+        raise ShadertoyLocalError(f"{out}: the compiled shader needs a .glsl name")
+    if out.exists() and not args.force:
+        raise ShadertoyLocalError(f"{out} exists: add --force to overwrite it")
+    if not out.parent.is_dir():
+        raise ShadertoyLocalError(f"{out}: folder {out.parent} does not exist")
+    data = glsl.encode("utf-8")
+
+    def write(f: IO[bytes]) -> None:
+        f.write(data)
+
+    atomic_write(out, write)
+    print(f"wrote {out} ({len(glsl.splitlines())} lines)")
+    return EXIT_OK
+
+
+def _cmd_scene_import(args: argparse.Namespace) -> int:
+    from .scene.course import import_course
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise ShadertoyLocalError(f"{out}: not a folder")
+    written = import_course(args.json, out)
+    print(f"wrote {len(written)} scene files to {out}: " + ", ".join(p.name for p in written))
+    return EXIT_OK
 
 
 def _cmd_render(args: argparse.Namespace) -> int:

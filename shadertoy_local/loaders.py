@@ -7,13 +7,13 @@ from pathlib import Path
 
 from .errors import ProjectError
 from .manifest import load_manifest
-from .project import Project, single_file_project
+from .project import Pass, Project, single_file_project
 from .shadertoy_json import MISSING_MEDIA, is_file, load_shadertoy_json
 
 GLSL_SUFFIXES = (".glsl", ".frag", ".fs", ".fsh")
 MANIFEST_NAME = "shadertoy.toml"
 ACCEPTED_FORMS = ("a .glsl shader (one Image pass), a Shadertoy .json (API or site export), a shadertoy.toml "
-                  "manifest, or a folder that holds shadertoy.toml")
+                  "manifest, a scene file (.toml or .json with [[objects]]), or a folder that holds shadertoy.toml")
 
 
 def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
@@ -43,6 +43,8 @@ def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
             raise ProjectError(f"{p}: folder has no {MANIFEST_NAME}: give {ACCEPTED_FORMS}")
         return load_manifest(manifest, missing_media=missing_media)
     suffix = p.suffix.lower()
+    if suffix in (".json", ".toml") and is_scene_file(p):
+        return scene_project(p)
     if suffix == ".json":
         return load_shadertoy_json(p, assets=assets, missing_media=missing_media)
     if suffix == ".toml":
@@ -52,3 +54,38 @@ def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
     if not is_file(p):
         raise ProjectError(f"{p}: no such file or folder: give {ACCEPTED_FORMS}")
     raise ProjectError(f"{p}: unknown project form {suffix or '(no suffix)'!r}: give {ACCEPTED_FORMS}")
+
+
+# Keys only a Shadertoy program (manifest or site JSON) has at its top level; a scene file has none of them.
+_PROGRAM_KEYS = ("common", "image", "buffer", "cubemap", "sound", "Shader", "renderpass", "info", "ver")
+
+
+def is_scene_file(path: Path) -> bool:
+    """Whether a .toml or .json file is a scene file (has objects, camera, floor ... and no pass keys)."""
+    import json
+    import re
+
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    if path.suffix.lower() == ".json":
+        try:
+            data = json.loads(text)
+        except ValueError:
+            return False
+        return isinstance(data, dict) and "objects" in data and not any(k in data for k in _PROGRAM_KEYS)
+    # TOML: look at the top-level table names and keys without parsing (a broken scene file should still be
+    # reported as a scene file, with the scene parser's line numbers).
+    heads = set(re.findall(r"^\s*\[\[?\s*([A-Za-z_]+)", text, re.M))
+    return "objects" in heads and not heads & set(_PROGRAM_KEYS)
+
+
+def scene_project(path: Path) -> Project:
+    """A scene file compiled to one Image pass (its GLSL is generated, so errors in it name the compiled text)."""
+    from .scene import compile_scene, load_scene
+    from .source import ShaderSource
+
+    scene = load_scene(path)
+    source = ShaderSource(compile_scene(scene), f"{path} (compiled)", path.resolve().parent)
+    return Project((Pass.image(source),), path=path, files=(path.absolute(),))

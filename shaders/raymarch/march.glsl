@@ -15,10 +15,11 @@ struct RMHit {
     bool exhausted;   // the step budget ran out before the ray hit or left [tmin, tmax]
     bool inside;      // the ray started inside a solid and marched to its inner wall
     float material;   // map(p).y at t with RM_MATERIAL, else 0
+    float closest;    // the smallest map() the march saw (scene units): how near a miss came (outlines)
 };
 
 // The first march of a pixel, kept for the debug views (debug.glsl).
-RMHit rmPrimary = RMHit(false, 0.0, 0, 0.0, false, false, 0.0);
+RMHit rmPrimary = RMHit(false, 0.0, 0, 0.0, false, false, 0.0, 1e30);
 bool rmHasPrimary = false;
 
 // Secant steps per hit (RM_REFINE map() calls). A hit threshold of a fraction of a pixel leaves the hit up to
@@ -60,7 +61,7 @@ float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, fl
 
 RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
 {
-    RMHit res = RMHit(false, tmin, 0, 0.0, true, false, 0.0);
+    RMHit res = RMHit(false, tmin, 0, 0.0, true, false, 0.0, 1e30);
     float side = 1.0;                 // -1 when marching out from inside
     float omega = RM_OMEGA;
     float t = tmin;
@@ -80,12 +81,13 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
         vec3 p = ro + rd * t;
         float d = rmMap(p);
         res.steps++;
+        res.closest = min(res.closest, d);
         if (i == 0 && d < 0.0) {
 #if RM_INSIDE
             side = -1.0;
             res.inside = true;
 #else
-            res = RMHit(true, t, 1, d, false, false, rmLastMaterial);
+            res = RMHit(true, t, 1, d, false, false, rmLastMaterial, d);
             break;
 #endif
         }
@@ -107,7 +109,7 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
             bestMaterial = rmLastMaterial;
         }
         if (ratio < 1.0) {
-            res = RMHit(true, t, res.steps, d, false, res.inside, rmLastMaterial);
+            res = RMHit(true, t, res.steps, d, false, res.inside, rmLastMaterial, res.closest);
             res.t = rmRefineHit(ro, rd, side, lastT, lastD, t, side * d, res.steps > 1, res.steps);
             break;
         }

@@ -1,0 +1,94 @@
+"""What a scene file may name: the library's 3D primitives, read from the GLSL under shaders/sdf/ (name,
+overloads with their parameter types, the file that defines it), with the float64 twin of each."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from ..source import bundled_shader_dir
+
+_DEFINITION = re.compile(r"^(float|vec[234]|mat3)\s+(\w+)\s*\(([^)]*)\)\s*$", re.M)
+_TYPE_SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
+
+
+@dataclass(frozen=True)
+class Overload:
+    params: tuple[tuple[str, str], ...]  # (type, name) after the point p
+
+    def describe(self, name: str) -> str:
+        return f"{name}(p, {', '.join(f'{t} {n}' for t, n in self.params)})" if self.params else f"{name}(p)"
+
+
+@dataclass(frozen=True)
+class Primitive:
+    name: str                 # the GLSL name, e.g. sdRoundBox
+    alias: str                # the short name a scene may use instead, e.g. round_box
+    file: str                 # the include that defines it, e.g. sdf/round_box.glsl
+    overloads: tuple[Overload, ...]
+
+    def twin(self) -> Callable[..., object]:
+        import shadertoy_local.sdf as sdf
+
+        return getattr(sdf, self.name)
+
+
+def _alias(name: str) -> str:
+    core = name[2:] if name[:2] in ("sd", "ud") else name
+    return re.sub(r"(?<!^)(?=[A-Z0-9])", "_", core).lower().replace("_2_d", "_2d").replace("_3_d", "_3d")
+
+
+@lru_cache(maxsize=1)
+def primitives() -> dict[str, Primitive]:
+    """Every float sd*/ud* function whose first parameter is `vec3 p`, by GLSL name and by alias."""
+    found: dict[str, tuple[str, list[Overload]]] = {}
+    folder = bundled_shader_dir() / "sdf"
+    for path in sorted(folder.glob("*.glsl")):
+        for rtype, name, params in _DEFINITION.findall(path.read_text(encoding="utf-8")):
+            args = [a.split() for a in params.split(",") if a.strip()]
+            if rtype != "float" or not name.startswith(("sd", "ud")) or "_" in name:
+                continue
+            if not args or args[0] != ["vec3", "p"] or any(len(a) != 2 or a[0] not in _TYPE_SIZES for a in args[1:]):
+                continue
+            entry = found.setdefault(name, (f"sdf/{path.name}", []))
+            entry[1].append(Overload(tuple((a[0], a[1]) for a in args[1:])))
+    table: dict[str, Primitive] = {}
+    for name, (file, overloads) in found.items():
+        prim = Primitive(name, _alias(name), file, tuple(overloads))
+        table[name] = prim
+        table.setdefault(prim.alias, prim)
+    return table
+
+
+def match_overload(prim: Primitive, args: list[object]) -> Overload | None:
+    """The overload whose parameter types fit `args` (numbers for float, lists of n numbers for vecN)."""
+    for ov in prim.overloads:
+        if len(ov.params) != len(args):
+            continue
+        if all(_fits(t, a) for (t, _), a in zip(ov.params, args, strict=True)):
+            return ov
+    return None
+
+
+def _fits(glsl_type: str, value: object) -> bool:
+    size = _TYPE_SIZES[glsl_type]
+    if size == 1:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return (isinstance(value, list) and len(value) == size
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value))
+
+
+def library_file(name: str) -> str:
+    """The include that defines a library function that is not a primitive (operators, helpers)."""
+    folder = bundled_shader_dir() / "sdf"
+    for path in sorted(folder.glob("*.glsl")):
+        if re.search(rf"^\w+\s+{name}\s*\(", path.read_text(encoding="utf-8"), re.M):
+            return f"sdf/{path.name}"
+    raise KeyError(name)
+
+
+def shaders_dir() -> Path:
+    return bundled_shader_dir()

@@ -1,0 +1,275 @@
+"""A Scene compiled to one Shadertoy image-pass shader that holds only what the scene uses.
+
+map() lists the scene's objects in file order, each a small function with its constants folded (positions,
+inverse rotation matrices, arguments); animated positions and rotations are computed once per pixel in animate().
+Only the library files the scene needs are included (one per primitive used), and disabled features (floor,
+shadows, AO, outline, repetition, lights) leave no code behind. The output is meant to be read and edited.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .catalog import library_file
+from .model import Scene, SceneObject, Vec3
+
+FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
+
+
+def num(x: float) -> str:
+    """A GLSL float literal: shortest repr that round-trips, always with a decimal point or exponent."""
+    x = float(x)
+    if x == 0.0:
+        return "0.0"
+    text = repr(x)
+    if "e" in text or "E" in text:
+        mant, exp = text.lower().split("e")
+        return f"{mant if '.' in mant else mant + '.0'}e{int(exp)}"
+    return text if "." in text else text + ".0"
+
+
+def vec(v: tuple[float, ...] | np.ndarray) -> str:
+    values = [float(x) for x in v]
+    if len(set(values)) == 1 and len(values) > 1:
+        return f"vec{len(values)}({num(values[0])})"
+    return f"vec{len(values)}({', '.join(num(x) for x in values)})"
+
+
+def mat3(m: np.ndarray) -> str:
+    """A GLSL mat3 (column-major) of the 3x3 array m (rows as in maths)."""
+    snapped = np.where(np.abs(m) < 1e-15, 0.0, m)  # 6e-17 from cos(90 degrees) reads as noise
+    cols = [vec(tuple(snapped[:, j])) for j in range(3)]
+    return f"mat3({', '.join(cols)})"
+
+
+def normalize(v: Vec3) -> Vec3:
+    n = math.sqrt(sum(x * x for x in v))
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def inverse_rotation(obj: SceneObject) -> np.ndarray | None:
+    """The matrix taking world points into the object's frame (None: no rotation)."""
+    from ..sdf.quat import qFromEulerDeg, qToInverseMat3
+
+    if obj.quaternion is not None:
+        q = np.asarray(obj.quaternion, float)
+        q = q / np.linalg.norm(q)
+        if np.allclose(q, (0.0, 0.0, 0.0, 1.0)) or np.allclose(q, (0.0, 0.0, 0.0, -1.0)):
+            return None
+        return np.asarray(qToInverseMat3(q), float)
+    if not any(obj.rotation):
+        return None
+    return np.asarray(qToInverseMat3(qFromEulerDeg(obj.rotation)), float)
+
+
+def _arg(value: object) -> str:
+    return vec(value) if isinstance(value, tuple) else num(float(value))  # type: ignore[arg-type]
+
+
+def _label(obj: SceneObject) -> str:
+    parts = [obj.shape.name, obj.op]
+    if obj.smooth:
+        parts.append(f"k {obj.smooth:g}")
+    if obj.repeat:
+        parts.append(f"repeated every {obj.repeat:g}")
+    if obj.animate_position.active or obj.animate_rotation.active:
+        parts.append("animated")
+    return ", ".join(parts)
+
+
+class _Emitter:
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.includes: list[str] = []
+        self.globals: list[str] = []
+        self.animate: list[str] = []
+
+    def include(self, name: str) -> None:
+        if name not in self.includes:
+            self.includes.append(name)
+
+    # ---- objects ----
+    def object_function(self, i: int, obj: SceneObject) -> list[str]:
+        self.include(obj.shape.file)
+        lines = [f"// object {i}: {_label(obj)} (scene file line {obj.line})", f"float object{i}(vec3 p)", "{"]
+        if obj.animate_position.active:
+            self.globals.append(f"vec3 gPosition{i};")
+            w = obj.animate_position
+            self.animate.append(f"    gPosition{i} = {vec(obj.position)} + {vec(w.amplitude)} * "
+                                f"sin({num(w.speed)} * iTime);")
+            lines.append(f"    vec3 q = p - gPosition{i};")
+        elif any(obj.position):
+            lines.append(f"    vec3 q = p - {vec(obj.position)};")
+        else:
+            lines.append("    vec3 q = p;")
+        if obj.repeat:
+            self.include(library_file("opRepetition"))
+            lines.append(f"    q = opRepetition(q, vec3({num(obj.repeat)}));")
+        if obj.animate_rotation.active:
+            self.include("quat.glsl")
+            self.globals.append(f"mat3 gRotation{i};")
+            w = obj.animate_rotation
+            self.animate.append(f"    gRotation{i} = qToInverseMat3(qFromEulerDeg({vec(obj.rotation)} + "
+                                f"{vec(w.amplitude)} * sin({num(w.speed)} * iTime)));")
+            lines.append(f"    q = gRotation{i} * q;")
+        else:
+            rot = inverse_rotation(obj)
+            if rot is not None:
+                lines.append(f"    q = {mat3(rot)} * q;     // inverse of the object's rotation")
+        point = "q" if obj.scale == 1.0 else f"q / {num(obj.scale)}"
+        call = f"{obj.shape.name}({', '.join([point, *(_arg(a) for a in obj.args)])})"
+        if obj.scale != 1.0:
+            call = f"{call} * {num(obj.scale)}"
+        if obj.round:
+            call = f"{call} - {num(obj.round)}"
+        lines += [f"    return {call};", "}", ""]
+        return lines
+
+    def combine(self, obj: SceneObject, i: int) -> str:
+        k = obj.smooth
+        if obj.op == "union":
+            return f"    d = opSmoothUnion(d, object{i}(p), {num(k)});" if k else f"    d = min(d, object{i}(p));"
+        if obj.op == "subtraction":
+            return (f"    d = opSmoothSubtraction(object{i}(p), d, {num(k)});" if k
+                    else f"    d = max(-object{i}(p), d);")
+        return f"    d = opSmoothIntersection(d, object{i}(p), {num(k)});" if k else f"    d = max(d, object{i}(p));"
+
+    def color_step(self, obj: SceneObject, i: int) -> list[str]:
+        colour = vec(obj.color)
+        if obj.trap_color is not None:
+            trap = obj.shape.name[2].lower() + obj.shape.name[3:] + "Trap"
+            colour = f"mix({colour}, {vec(obj.trap_color)}, {trap}(p - {vec(obj.position)}))"
+        k = num(obj.smooth)
+        if obj.op == "union":
+            return [f"    b = opSmoothUnionBlend(d, object{i}(p), {k});",
+                    f"    d = b.x; col = mix(col, {colour}, b.y);"]
+        if obj.op == "subtraction":
+            return [f"    b = opSmoothSubtractionBlend(object{i}(p), d, {k});",
+                    f"    d = b.x; col = mix({colour}, col, b.y);"]
+        return [f"    b = opSmoothIntersectionBlend(d, object{i}(p), {k});",
+                f"    d = b.x; col = mix(col, {colour}, b.y);"]
+
+
+def compile_scene(scene: Scene) -> str:
+    """The scene as GLSL text for an image pass (see the module doc)."""
+    s = scene
+    e = _Emitter(s)
+    objects: list[str] = []
+    for i, obj in enumerate(s.objects):
+        objects += e.object_function(i, obj)
+    if s.objects:
+        e.include(library_file("opSmoothUnion"))
+        e.include(library_file("opSmoothUnionBlend"))
+    features = [f"{len(s.objects)} object{'s' if len(s.objects) != 1 else ''}"]
+    start = (("p.y" if s.floor.height == 0.0 else f"p.y - {num(s.floor.height)}") if s.floor.enabled
+             else num(FAR))
+    map_fn = ["// The scene's distance: the objects combined in file order"
+              + (", starting from the floor (so cuts carve it too)." if s.floor.enabled else "."),
+              "float map(vec3 p)", "{", f"    float d = {start};",
+              *(e.combine(obj, i) for i, obj in enumerate(s.objects)), "    return d;", "}", ""]
+    color_fn = ["// The colour at a surface point: the same combination, blending colours with the operators' weights.",
+                "vec3 sceneColor(vec3 p)", "{", f"    float d = {start};",
+                f"    vec3 col = {vec(s.floor.color) if s.floor.enabled else vec((0.0, 0.0, 0.0))};"]
+    if s.objects:
+        color_fn.append("    vec2 b;")
+    for i, obj in enumerate(s.objects):
+        color_fn += e.color_step(obj, i)
+    color_fn += ["    return col;", "}", ""]
+    if s.floor.enabled:
+        features.append("a floor")
+
+    defines = [f"#define RM_MAX_STEPS {s.march.max_steps}", f"#define RM_TMAX {num(s.march.max_distance)}",
+               f"#define RM_FOCAL {num(s.camera.focal_length)}"]
+    if s.march.epsilon is not None:
+        defines += ["#define RM_EPS_PIXELS 0.0", f"#define RM_EPS_MIN {num(s.march.epsilon)}"]
+    if s.march.step_scale != 1.0:
+        defines.append(f"#define RM_STEP_SCALE {num(s.march.step_scale)}")
+    if s.march.omega is not None:
+        defines.append(f"#define RM_OMEGA {num(s.march.omega)}")
+    if s.ao.enabled:
+        # The course's AO: taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
+        defines += ["#define RM_AO_START 0.001", "#define RM_AO_SPAN 0.15", "#define RM_AO_STRENGTH 2.0"]
+        features.append("AO")
+    e.include("raymarch.glsl")
+    if s.shadows.enabled:
+        e.include("lighting/shadow.glsl")
+        features.append(f"{s.shadows.kind} shadows")
+    if s.ao.enabled:
+        e.include("lighting/ao.glsl")
+    e.include("lighting/shading.glsl")
+    e.include("camera.glsl")
+    if s.outline.enabled:
+        features.append("an outline")
+    if s.lights:
+        features.append(f"{len(s.lights)} point light{'s' if len(s.lights) != 1 else ''}")
+
+    sun = normalize(s.sun.direction)
+    sky_fn = [
+        "// Sky: zenith colour darkening toward the horizon colour, sun glow, and the ground colour below.",
+        "vec3 sky(vec3 rd)",
+        "{",
+        f"    vec3 col = {vec(s.sky.color)} - rd.y * rd.y * 0.5;",
+        f"    col = mix(col, 0.85 * {vec(s.sky.horizon)}, pow(1.0 - max(rd.y, 0.0), 4.0));",
+        "    float s = clamp(dot(rd, SUN_DIRECTION), 0.0, 1.0);",
+        f"    col += 0.25 * {vec(s.sun.color)} * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)"
+        " + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);",
+        f"    return mix(col, 0.68 * {vec(s.sky.ground)}, pow(1.0 - max(rd.y, 0.0), 16.0));",
+        "}",
+        "",
+    ]
+    light_terms = []
+    if s.shadows.enabled:
+        if s.shadows.kind == "soft":
+            shadow = (f"rmSoftShadow(rmShadowOrigin(p, n, h.t), SUN_DIRECTION, {num(s.shadows.tmin)}, "
+                      f"{num(s.shadows.tmax)}, {num(1.0 / s.shadows.width)})")
+        else:
+            shadow = (f"rmHardShadow(rmShadowOrigin(p, n, h.t), SUN_DIRECTION, {num(s.shadows.tmin)}, "
+                      f"{num(s.shadows.tmax)})")
+        light_terms.append(f"        float sun = rmLambert(n, SUN_DIRECTION) * {shadow};")
+    else:
+        light_terms.append("        float sun = rmLambert(n, SUN_DIRECTION);")
+    ao = "rmAO(p, n) * (0.5 + 0.5 * n.y)" if s.ao.enabled else "1.0"
+    light_terms += [f"        vec3 light = {num(s.sky.ambient)} * sky(n) * {ao};",
+                    f"        if (h.t < {num(s.march.far_plane)}) light += SUN_COLOR * sun;"
+                    "   // beyond the far plane: ambient only"]
+    for j, lt in enumerate(s.lights):
+        light_terms += [f"        vec3 toLight{j} = {vec(lt.position)} - p;",
+                        f"        light += {vec(tuple(c * lt.intensity for c in lt.color))} * "
+                        f"rmLambert(n, normalize(toLight{j})) / dot(toLight{j}, toLight{j});"]
+    main = [
+        "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+        "{",
+        *(["    animate();"] if e.animate else []),
+        f"    vec3 ro = {vec(s.camera.position)};",
+        f"    mat3 ca = setCamera(ro, {vec(s.camera.target)}, {num(math.radians(s.camera.roll))});",
+        "    vec3 rd = rayDirection(ca, fragCoord, iResolution.xy, RM_FOCAL);",
+        "    vec3 col = sky(rd);",
+        "    RMHit h = rmMarch(ro, rd);",
+        "    if (h.hit) {",
+        "        vec3 p = ro + rd * h.t;",
+        "        vec3 n = rmNormal(p, h.t);",
+        *light_terms,
+        "        col = sceneColor(p) * light;",
+        "    }",
+        *([f"    else if (h.closest < {num(s.outline.width)}) col = {vec(s.outline.color)};"
+           "   // the outline: rays that passed close to a surface"] if s.outline.enabled else []),
+        f"    fragColor = vec4(pow(max(col, vec3(0.0)), vec3({num(s.output.gamma)})), 1.0);",
+        "}",
+    ]
+    where = f" from {s.path.name}" if s.path else ""
+    header = [
+        f"// {s.name}: compiled by shadertoy-local{where} (shadertoy-local scene compile). Edit this GLSL freely,",
+        "// or edit the scene file and compile again. Only what the scene uses is here: " + ", ".join(features) + ".",
+        "",
+        *defines,
+        *(f"#include <{inc}>" for inc in e.includes),
+        "",
+        f"#define SUN_DIRECTION {vec(sun)}",
+        f"#define SUN_COLOR {vec(s.sun.color)}",
+        "",
+    ]
+    animate_fn = (["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel.",
+                   *e.globals, "void animate()", "{", *e.animate, "}", ""] if e.animate else [])
+    return "\n".join([*header, *animate_fn, *objects, *map_fn, *color_fn, *sky_fn, *main]) + "\n"

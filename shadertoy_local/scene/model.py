@@ -1,0 +1,435 @@
+"""The scene file (TOML, or JSON with the same structure), read into dataclasses with every default filled in.
+
+The schema, with every field and its default, is in docs/scenes.md. Errors name the file, the line, the field
+and what is allowed, as one line (SceneError, a ProjectError): `union.toml:12: objects[2].shape: unknown
+primitive 'sdSpere' (did you mean sdSphere?)`."""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+from typing import Any, NoReturn
+
+from ..errors import ProjectError
+from ..textfile import read_source_text
+from .catalog import Overload, Primitive, match_overload, primitives
+from .locate import Locator, Path, json_locator, toml_locator
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+Vec3 = tuple[float, float, float]
+OPS = ("union", "subtraction", "intersection")
+SHADOW_KINDS = ("soft", "hard")
+
+
+class SceneError(ProjectError):
+    """A scene file that cannot be used: one line naming the file, line, field and the fix."""
+
+
+@dataclass(frozen=True)
+class Wave:
+    """value(t) = base + amplitude * sin(speed * t), per component."""
+
+    amplitude: Vec3 = (0.0, 0.0, 0.0)
+    speed: float = 0.0
+
+    @property
+    def active(self) -> bool:
+        return self.speed != 0.0 and any(a != 0.0 for a in self.amplitude)
+
+
+@dataclass(frozen=True)
+class Camera:
+    position: Vec3 = (0.0, 1.0, -6.0)
+    target: Vec3 = (0.0, 1.0, 0.0)
+    roll: float = 0.0            # degrees
+    focal_length: float = 2.0    # rays normalize(vec3(uv, f)), uv in [-1, 1] vertically (fov 53.13 degrees)
+
+
+@dataclass(frozen=True)
+class Sun:
+    direction: Vec3 = (4.87, 25.34, -28.97)   # toward the sun; normalised when compiled
+    color: Vec3 = (0.98, 1.0, 0.9)
+
+
+@dataclass(frozen=True)
+class Light:
+    position: Vec3
+    color: Vec3 = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+
+
+@dataclass(frozen=True)
+class Sky:
+    color: Vec3 = (0.08, 0.39, 1.0)            # the course's backgroundColor: the zenith
+    horizon: Vec3 = (0.7, 0.75, 0.85)          # backgroundColor2
+    ground: Vec3 = (0.418, 0.394, 0.372)       # backgroundColor3: below the horizon
+    ambient: float = 0.35                      # how much the sky lights surfaces (times AO)
+
+
+@dataclass(frozen=True)
+class Floor:
+    enabled: bool = False
+    height: float = 0.0
+    color: Vec3 = (0.5, 0.5, 0.5)
+
+
+@dataclass(frozen=True)
+class Shadows:
+    enabled: bool = True
+    kind: str = "soft"
+    width: float = 0.05      # penumbra width (the course's softShadowK): the library's k is 1 / width
+    tmin: float = 0.001
+    tmax: float = 5.0
+
+
+@dataclass(frozen=True)
+class AO:
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class March:
+    max_steps: int = 100
+    epsilon: float | None = None   # an absolute hit threshold (the course's 0.01); None: the library's footprint test
+    step_scale: float = 1.0        # the course's marchingStep
+    omega: float | None = None     # over-relaxation; None: the library's default
+    far_plane: float = 700.0       # hits beyond it get the ambient light only
+    max_distance: float = 1000.0   # rays stop here
+
+
+@dataclass(frozen=True)
+class Outline:
+    enabled: bool = False
+    width: float = 0.05
+    color: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Output:
+    gamma: float = 0.4545    # exponent applied to the linear colour
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    shape: Primitive
+    overload: Overload
+    args: tuple[Any, ...]
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rotation: Vec3 = (0.0, 0.0, 0.0)               # Euler degrees, qz * qy * qx (quat.glsl)
+    quaternion: tuple[float, float, float, float] | None = None
+    scale: float = 1.0
+    round: float = 0.0                             # opRound: grown by this
+    color: Vec3 = (0.8, 0.8, 0.8)
+    trap_color: Vec3 | None = None                 # fractals: colour mixed in by the shape's orbit trap
+    op: str = "union"
+    smooth: float = 0.0                            # the library's k (k *= 4 form); 0: sharp
+    repeat: float = 0.0                            # period of infinite repetition; 0: none
+    animate_position: Wave = Wave()
+    animate_rotation: Wave = Wave()                # amplitude in degrees
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Scene:
+    path: FilePath | None
+    name: str = "scene"
+    camera: Camera = Camera()
+    sun: Sun = Sun()
+    lights: tuple[Light, ...] = ()
+    sky: Sky = Sky()
+    floor: Floor = Floor()
+    shadows: Shadows = Shadows()
+    ao: AO = AO()
+    march: March = March()
+    outline: Outline = Outline()
+    output: Output = Output()
+    objects: tuple[SceneObject, ...] = field(default=())
+
+    @property
+    def animated(self) -> bool:
+        return any(o.animate_position.active or o.animate_rotation.active for o in self.objects)
+
+
+# ---- reading ------------------------------------------------------------------------------------------------
+
+class _Table:
+    """One table of the file, read with location-aware errors; unknown keys are an error."""
+
+    def __init__(self, data: Any, path: Path, ctx: _Context) -> None:
+        self.ctx = ctx
+        self.path = path
+        if not isinstance(data, dict):
+            ctx.fail(path, f"expected a table (key = value pairs), got {_kind(data)}")
+        self.data: dict[str, Any] = data
+        self.used: set[str] = set()
+
+    def _get(self, key: str) -> Any:
+        self.used.add(key)
+        return self.data.get(key)
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def number(self, key: str, default: float, *, minimum: float | None = None, above: float | None = None,
+               maximum: float | None = None) -> float:
+        v = self._get(key)
+        if v is None:
+            return default
+        where = (*self.path, key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            self.ctx.fail(where, f"expected a number, got {_kind(v)}")
+        if minimum is not None and v < minimum:
+            self.ctx.fail(where, f"must be at least {minimum:g}, got {v:g}")
+        if above is not None and v <= above:
+            self.ctx.fail(where, f"must be greater than {above:g}, got {v:g}")
+        if maximum is not None and v > maximum:
+            self.ctx.fail(where, f"must be at most {maximum:g}, got {v:g}")
+        return float(v)
+
+    def integer(self, key: str, default: int, *, minimum: int, maximum: int) -> int:
+        v = self._get(key)
+        if v is None:
+            return default
+        if isinstance(v, bool) or not isinstance(v, int) or not minimum <= v <= maximum:
+            self.ctx.fail((*self.path, key), f"expected a whole number from {minimum} to {maximum}, got {v!r}")
+        return int(v)
+
+    def vec(self, key: str, n: int, default: Any) -> Any:
+        v = self._get(key)
+        if v is None:
+            return default
+        if not _is_vec(v, n):
+            self.ctx.fail((*self.path, key), f"expected a list of {n} numbers, e.g. {_example(n)}, got {_short(v)}")
+        return tuple(float(x) for x in v)
+
+    def color(self, key: str, default: Vec3) -> Vec3:
+        c = self.vec(key, 3, default)
+        if any(x < 0.0 for x in c):
+            self.ctx.fail((*self.path, key), f"colour components must be >= 0 (linear 0..1), got {list(c)}")
+        return c
+
+    def boolean(self, key: str, default: bool) -> bool:
+        v = self._get(key)
+        if v is None:
+            return default
+        if not isinstance(v, bool):
+            self.ctx.fail((*self.path, key), f"expected true or false, got {_short(v)}")
+        return v
+
+    def choice(self, key: str, options: tuple[str, ...], default: str) -> str:
+        v = self._get(key)
+        if v is None:
+            return default
+        if v not in options:
+            self.ctx.fail((*self.path, key), f"expected one of {', '.join(options)}, got {_short(v)}")
+        return str(v)
+
+    def text(self, key: str, default: str) -> str:
+        v = self._get(key)
+        if v is None:
+            return default
+        if not isinstance(v, str):
+            self.ctx.fail((*self.path, key), f"expected a string, got {_kind(v)}")
+        return v
+
+    def table(self, key: str) -> _Table:
+        self.used.add(key)
+        return _Table(self.data.get(key, {}), (*self.path, key), self.ctx)
+
+    def done(self, allowed_extra: tuple[str, ...] = ()) -> None:
+        for key in self.data:
+            if key not in self.used and key not in allowed_extra:
+                allowed = sorted(self.used | set(allowed_extra))
+                near = difflib.get_close_matches(key, allowed, n=1)
+                hint = f" (did you mean {near[0]}?)" if near else ""
+                self.ctx.fail((*self.path, key), f"unknown field{hint}; allowed here: {', '.join(allowed)}")
+
+
+@dataclass
+class _Context:
+    name: str
+    locator: Locator
+
+    def fail(self, path: Path, message: str) -> NoReturn:
+        raise SceneError(f"{self.name}:{self.locator.line_of(path)}: {_dotted(path)}: {message}")
+
+
+def _dotted(path: Path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
+    return out or "(top level)"
+
+
+def _kind(v: Any) -> str:
+    return {bool: "true/false", int: "a number", float: "a number", str: "a string", list: "a list",
+            dict: "a table"}.get(type(v), type(v).__name__)
+
+
+def _short(v: Any) -> str:
+    text = json.dumps(v) if not isinstance(v, str) else repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _is_vec(v: Any, n: int) -> bool:
+    return (isinstance(v, list) and len(v) == n
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v))
+
+
+def _example(n: int) -> str:
+    return str([0, 1, 0, 1][:n]) if n > 1 else "0.5"
+
+
+def parse_scene_text(text: str, name: str, *, fmt: str, path: FilePath | None = None) -> Scene:
+    """A Scene from TOML or JSON text; `name` is how errors name the file."""
+    if fmt == "toml":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError(f"{name}: not valid TOML: {exc}") from None
+        locator = toml_locator(text)
+    else:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise SceneError(f"{name}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+        locator = json_locator(text)
+    ctx = _Context(name, locator)
+    top = _Table(data, (), ctx)
+    scene = _read(top, path)
+    top.done()
+    return scene
+
+
+def load_scene(path: str | FilePath) -> Scene:
+    """Read a scene file (.toml or .json); SceneError names the file, line and field of any problem."""
+    p = FilePath(path)
+    text = read_source_text(p)
+    return parse_scene_text(text, str(p), fmt="json" if p.suffix.lower() == ".json" else "toml", path=p)
+
+
+def _wave(t: _Table, key: str) -> Wave:
+    if not t.has(key):
+        t.used.add(key)
+        return Wave()
+    w = t.table(key)
+    out = Wave(w.vec("amplitude", 3, (0.0, 0.0, 0.0)), w.number("speed", 0.0))
+    w.done()
+    return out
+
+
+def _read(top: _Table, path: FilePath | None) -> Scene:
+    name = top.text("name", path.stem if path else "scene")
+    c = top.table("camera")
+    focal = c.number("focal_length", 2.0, above=0.0)
+    if c.has("fov"):
+        if c.has("focal_length"):
+            c.ctx.fail((*c.path, "fov"), "give focal_length or fov, not both")
+        fov = c.number("fov", 53.13, above=0.0, maximum=179.0)
+        focal = 1.0 / math.tan(math.radians(fov) / 2.0)
+    camera = Camera(c.vec("position", 3, Camera.position), c.vec("target", 3, Camera.target),
+                    c.number("roll", 0.0), focal)
+    if camera.position == camera.target:
+        c.ctx.fail((*c.path, "target"), "the camera target must differ from its position")
+    c.done()
+    s = top.table("sun")
+    sun = Sun(s.vec("direction", 3, Sun.direction), s.color("color", Sun.color))
+    if not any(sun.direction):
+        s.ctx.fail((*s.path, "direction"), "the sun direction must not be zero")
+    s.done()
+    lights = []
+    raw_lights = top._get("lights") or []
+    if not isinstance(raw_lights, list):
+        top.ctx.fail(("lights",), "expected [[lights]] tables")
+    for i, raw in enumerate(raw_lights):
+        lt = _Table(raw, ("lights", i), top.ctx)
+        if not lt.has("position"):
+            lt.ctx.fail(lt.path, "a light needs a position = [x, y, z]")
+        lights.append(Light(lt.vec("position", 3, None), lt.color("color", (1.0, 1.0, 1.0)),
+                            lt.number("intensity", 1.0, minimum=0.0)))
+        lt.done()
+    k = top.table("sky")
+    sky = Sky(k.color("color", Sky.color), k.color("horizon", Sky.horizon), k.color("ground", Sky.ground),
+              k.number("ambient", Sky.ambient, minimum=0.0))
+    k.done()
+    f = top.table("floor")
+    floor = Floor(f.boolean("enabled", bool(f.data)), f.number("height", 0.0), f.color("color", Floor.color))
+    f.done()
+    sh = top.table("shadows")
+    shadows = Shadows(sh.boolean("enabled", True), sh.choice("kind", SHADOW_KINDS, "soft"),
+                      sh.number("width", Shadows.width, above=0.0), sh.number("tmin", Shadows.tmin, minimum=0.0),
+                      sh.number("tmax", Shadows.tmax, above=0.0))
+    if shadows.tmax <= shadows.tmin:
+        sh.ctx.fail((*sh.path, "tmax"), f"must be greater than tmin ({shadows.tmin:g})")
+    sh.done()
+    a = top.table("ao")
+    ao = AO(a.boolean("enabled", True))
+    a.done()
+    m = top.table("march")
+    march = March(m.integer("max_steps", 100, minimum=1, maximum=100_000),
+                  m.number("epsilon", 0.0, above=0.0) if m.has("epsilon") else None,
+                  m.number("step_scale", 1.0, above=0.0, maximum=1.0),
+                  m.number("omega", 1.0, minimum=1.0, maximum=2.0) if m.has("omega") else None,
+                  m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0))
+    m.done()
+    o = top.table("outline")
+    outline = Outline(o.boolean("enabled", bool(o.data)), o.number("width", 0.05, above=0.0),
+                      o.color("color", (0.0, 0.0, 0.0)))
+    o.done()
+    out = top.table("output")
+    output = Output(out.number("gamma", 0.4545, above=0.0))
+    out.done()
+    raw_objects = top._get("objects") or []
+    if not isinstance(raw_objects, list):
+        top.ctx.fail(("objects",), "expected [[objects]] tables")
+    objects = tuple(_object(_Table(raw, ("objects", i), top.ctx)) for i, raw in enumerate(raw_objects))
+    if not objects and not floor.enabled:
+        top.ctx.fail(("objects",), "the scene has nothing to draw: add [[objects]] or a [floor]")
+    return Scene(path, name, camera, sun, tuple(lights), sky, floor, shadows, ao, march, outline, output, objects)
+
+
+def _object(t: _Table) -> SceneObject:
+    table = primitives()
+    shape_name = t.text("shape", "")
+    if not shape_name:
+        t.ctx.fail(t.path, "an object needs shape = \"<primitive>\", e.g. \"sphere\" or \"sdRoundBox\"")
+    if shape_name not in table:
+        names = sorted(table)
+        near = difflib.get_close_matches(shape_name, names, n=1)
+        hint = f" (did you mean {near[0]}?)" if near else ""
+        t.ctx.fail((*t.path, "shape"), f"unknown primitive {shape_name!r}{hint}; the primitives: "
+                   + ", ".join(sorted({p.name for p in table.values()})))
+    prim = table[shape_name]
+    raw_args = t._get("args")
+    args = raw_args if isinstance(raw_args, list) else ([] if raw_args is None else [raw_args])
+    overload = match_overload(prim, args)
+    if overload is None:
+        forms = " or ".join(ov.describe(prim.name) for ov in prim.overloads)
+        t.ctx.fail((*t.path, "args"), f"{prim.name} takes {forms}; give args = [...] with those values in "
+                   f"order (numbers for float, lists for vec2/vec3), got {_short(args)}")
+    quaternion = t.vec("quaternion", 4, None) if t.has("quaternion") else None
+    if quaternion is not None and t.has("rotation"):
+        t.ctx.fail((*t.path, "quaternion"), "give rotation (Euler degrees) or quaternion, not both")
+    if quaternion is not None and not any(quaternion):
+        t.ctx.fail((*t.path, "quaternion"), "the quaternion must not be zero")
+    obj = SceneObject(
+        shape=prim, overload=overload, args=tuple(tuple(a) if isinstance(a, list) else float(a) for a in args),
+        position=t.vec("position", 3, (0.0, 0.0, 0.0)), rotation=t.vec("rotation", 3, (0.0, 0.0, 0.0)),
+        quaternion=quaternion, scale=t.number("scale", 1.0, above=0.0), round=t.number("round", 0.0, minimum=0.0),
+        color=t.color("color", (0.8, 0.8, 0.8)),
+        trap_color=t.color("trap_color", (0.0, 0.0, 0.0)) if t.has("trap_color") else None,
+        op=t.choice("op", OPS, "union"), smooth=t.number("smooth", 0.0, minimum=0.0),
+        repeat=t.number("repeat", 0.0, minimum=0.0), animate_position=_wave(t, "animate_position"),
+        animate_rotation=_wave(t, "animate_rotation"), line=t.ctx.locator.line_of(t.path))
+    if obj.quaternion is not None and obj.animate_rotation.active:
+        t.ctx.fail((*t.path, "animate_rotation"), "animate a rotation given in Euler degrees (rotation = [...])")
+    t.done()
+    return obj
