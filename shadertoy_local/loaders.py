@@ -58,6 +58,7 @@ def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
 
 # Keys only a Shadertoy program (manifest or site JSON) has at its top level; a scene file has none of them.
 _PROGRAM_KEYS = ("common", "image", "buffer", "cubemap", "sound", "Shader", "renderpass", "info", "ver")
+_SCENE_TABLES = ("objects", "camera", "floor", "sky", "sun", "lights", "march", "shadows", "ao", "outline", "output")
 
 
 def is_scene_file(path: Path) -> bool:
@@ -78,7 +79,7 @@ def is_scene_file(path: Path) -> bool:
     # TOML: look at the top-level table names and keys without parsing (a broken scene file should still be
     # reported as a scene file, with the scene parser's line numbers).
     heads = set(re.findall(r"^\s*\[\[?\s*([A-Za-z_]+)", text, re.M))
-    return "objects" in heads and not heads & set(_PROGRAM_KEYS)
+    return bool(heads & set(_SCENE_TABLES)) and not heads & set(_PROGRAM_KEYS)
 
 
 def scene_project(path: Path) -> Project:

@@ -1,0 +1,40 @@
+"""The course's reference scenes (shaders/course/): each one loads, renders NaN-free, and matches its golden image
+(shader_snapshot, 160x90, iTime 1; goldens made on llvmpipe); the files are what `scene import-course` makes of
+the course's scene list, so the data and the files cannot drift apart."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shadertoy_local import FrameState
+from shadertoy_local.headless import render
+from shadertoy_local.scene.course import import_course
+
+ROOT = Path(__file__).resolve().parent.parent
+COURSE = ROOT / "shaders" / "course"
+COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
+SCENES = sorted(COURSE.glob("*.toml"))
+SIZE = (160, 90)
+
+
+def test_all_course_scenes_and_ours_are_there():
+    names = {p.stem for p in SCENES}
+    expected = {"main", "sphere", "sky_and_hs", "multiple", "rotation", "soft_shadows", "animation", "union",
+                "subtraction", "intersection", "blobs", "mod", "outline", "fractal", "weird", "original"}
+    assert names == expected
+
+
+@pytest.mark.skipif(not COURSE_JSON.is_file(), reason="the course's scene list is not beside this checkout")
+def test_files_are_the_import_of_the_course_data(tmp_path):
+    for path in import_course(COURSE_JSON, tmp_path):
+        assert (COURSE / path.name).read_text() == path.read_text(), f"{path.name} differs from the import"
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=[p.stem for p in SCENES])
+def test_course_scene(shader_snapshot, session_ctx, scene):
+    img = render(str(scene), FrameState(size=SIZE, time=1.0), target="rgba32f", ctx=session_ctx)
+    assert np.isfinite(img).all() and img[..., :3].std() > 0.01
+    shader_snapshot(scene, time=1.0, size=SIZE)
