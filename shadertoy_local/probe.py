@@ -42,6 +42,7 @@ class MarchProbe:
     d: np.ndarray          # map() where the first march stopped
     exhausted: np.ndarray  # the first march ran out of steps
     inside: np.ndarray     # the first march started inside a solid
+    closest: np.ndarray    # the smallest map() the first march saw: how near a miss came
     color: np.ndarray      # the shader's own image, unclamped
 
     def nonfinite(self) -> int:
@@ -76,5 +77,6 @@ def probe_march(shader: str | os.PathLike[str] | ShaderSource | Project, size: t
             gl.release()
     hit = march[..., 0] >= 0.0
     return MarchProbe(hit=hit, t=np.where(hit, march[..., 0], np.nan), steps=march[..., 1].astype(np.int64),
-                      evals=march[..., 2].astype(np.int64), normal=normal, d=st[..., 0], exhausted=st[..., 1] > 0.5,
-                      inside=st[..., 2] > 0.5, color=color)
+                      evals=march[..., 2].astype(np.int64), normal=normal, d=st[..., 0],
+                      exhausted=(st[..., 1].astype(np.int64) & 1) > 0, inside=(st[..., 1].astype(np.int64) & 2) > 0,
+                      closest=st[..., 2], color=color)

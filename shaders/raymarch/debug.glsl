@@ -1,6 +1,7 @@
 // Debug views by define, for any shader that marches with this library: -D RM_DEBUG=RM_VIEW_STEPS (heat map of
 // the first march's steps), RM_VIEW_EVALS (all map() calls), RM_VIEW_NORMALS, RM_VIEW_DEPTH, RM_VIEW_AO, or the
-// raw float outputs RM_OUT_MARCH (hit ? t : -1, steps, evals), RM_OUT_NORMAL, RM_OUT_STATE (d, exhausted, inside).
+// raw float outputs RM_OUT_MARCH (hit ? t : -1, steps, evals), RM_OUT_NORMAL, RM_OUT_STATE (d, exhausted +
+// 2 * inside, closest).
 #ifndef RAYMARCH_DEBUG_GLSL
 #define RAYMARCH_DEBUG_GLSL
 
@@ -46,7 +47,7 @@ vec4 rmDebugColor(vec4 color)
 #elif RM_DEBUG == RM_OUT_NORMAL
     return vec4(rmHasNormal ? rmPrimaryNormal : vec3(0.0), 1.0);
 #elif RM_DEBUG == RM_OUT_STATE
-    return vec4(h.d, h.exhausted ? 1.0 : 0.0, h.inside ? 1.0 : 0.0, 1.0);
+    return vec4(h.d, (h.exhausted ? 1.0 : 0.0) + (h.inside ? 2.0 : 0.0), h.closest, 1.0);
 #else
     return color;
 #endif

@@ -152,6 +152,11 @@ class _Emitter:
                 f"    d = b.x; col = mix(col, {colour}, b.y);"]
 
 
+def _guarded(define: str) -> list[str]:
+    name = define.split()[1]
+    return [f"#ifndef {name}", define, "#endif"]
+
+
 def compile_scene(scene: Scene) -> str:
     """The scene as GLSL text for an image pass (see the module doc)."""
     s = scene
@@ -263,7 +268,8 @@ def compile_scene(scene: Scene) -> str:
         f"// {s.name}: compiled by shadertoy-local{where} (shadertoy-local scene compile). Edit this GLSL freely,",
         "// or edit the scene file and compile again. Only what the scene uses is here: " + ", ".join(features) + ".",
         "",
-        *defines,
+        "// March settings: -D NAME=VALUE on the command line overrides them (see raymarch/config.glsl).",
+        *(line for d in defines for line in _guarded(d)),
         *(f"#include <{inc}>" for inc in e.includes),
         "",
         f"#define SUN_DIRECTION {vec(sun)}",

@@ -88,12 +88,15 @@ def ray_box(ro: Array, rd: Array, c: Vec, b: Vec) -> tuple[Array, Array]:
 
 @dataclass(frozen=True)
 class ReferenceHits:
-    """Per ray: hit, t (inf on a miss), the iterations used, and whether the budget ran out (must be none)."""
+    """Per ray: hit, t (inf on a miss), the iterations used, whether the budget ran out (must be none), and the
+    smallest distance a sample saw (for a miss: about how near it passed; sphere tracing samples the closest
+    approach closely because its steps shrink there)."""
 
     hit: np.ndarray
     t: Array
     iterations: np.ndarray
     exhausted: np.ndarray
+    closest: Array
 
 
 def reference_march(f: DistanceFunction, ro: Array, rd: Array, *, tmin: float = 0.0, tmax: float = 100.0,
@@ -114,6 +117,7 @@ def reference_march(f: DistanceFunction, ro: Array, rd: Array, *, tmin: float = 
     iterations = np.zeros(n, np.int64)
     active = np.ones(n, bool)
     prev_t = t.copy()
+    closest = np.full(n, np.inf)
     for _ in range(max_steps):
         idx = np.nonzero(active)[0]
         if len(idx) == 0:
@@ -121,6 +125,7 @@ def reference_march(f: DistanceFunction, ro: Array, rd: Array, *, tmin: float = 
         ti = t[idx]
         d = side[idx] * f(ro[idx] + rd[idx] * ti[:, None])
         iterations[idx] += 1
+        closest[idx] = np.minimum(closest[idx], d)
         eps = rel_eps * np.maximum(ti, 1.0)
         crossed = d < 0.0
         done = (np.abs(d) < eps) & ~crossed
@@ -137,7 +142,7 @@ def reference_march(f: DistanceFunction, ro: Array, rd: Array, *, tmin: float = 
         gone = t[gi] > tmax
         active[gi[gone]] = False
     t = np.where(hit, t, np.inf)
-    return ReferenceHits(hit=hit, t=t, iterations=iterations, exhausted=active.copy())
+    return ReferenceHits(hit=hit, t=t, iterations=iterations, exhausted=active.copy(), closest=closest)
 
 
 def _bisect(f: DistanceFunction, ro: Array, rd: Array, side: Array, a: Array, b: Array) -> Array:

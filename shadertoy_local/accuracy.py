@@ -1,0 +1,377 @@
+"""Speed against error for a scene or a library shader: sweep the marcher's settings, measure each configuration's
+cost and its error against a reference, and mark the Pareto front (raymarching.md sections 3 to 5).
+
+- Reference: a scene file has a true one (its float64 twin traced by sdf.trace.reference_march from the scene's
+  camera); a shader that marches with raymarch.glsl is measured against itself at extreme settings (4000 steps,
+  a hit threshold of 0.01 pixel, no over-relaxation, step scale 0.5, 8 refinement steps): a "self-reference".
+  The reference colour (for PSNR) is always that extreme render.
+- Per configuration: probe.probe_march's per-pixel outputs give the error metrics (metrics.py) and the cost in
+  map() evaluations and iterations; bench.py's timer queries give GPU ms (host ms too, the figure to read on a
+  CPU renderer).
+- error score: the largest of each metric divided by its quality target (PSNR as 10^((target - psnr) / 20)); a
+  configuration meets the target when the score is at most 1 and nothing is non-finite. The Pareto front is over
+  (map() evaluations per pixel, error score).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .errors import ProjectError
+from .frame import FrameState
+from .metrics import depth_error_px, false_hits_pct, holes_pct, normal_error_deg, percentile, warp_cost
+from .probe import MarchProbe, probe_march
+
+if TYPE_CHECKING:
+    import moderngl
+
+# Short sweep keys and the values they take by name.
+SWEEP_KEYS = {
+    "max_steps": "RM_MAX_STEPS", "eps": "RM_EPS_PIXELS", "omega": "RM_OMEGA", "step_scale": "RM_STEP_SCALE",
+    "refine": "RM_REFINE", "normal": "RM_NORMAL", "normal_eps": "RM_NORMAL_EPS_PIXELS", "shadow": "RM_SHADOW",
+    "budget": "RM_BUDGET_POLICY", "shadow_steps": "RM_SHADOW_STEPS",
+}
+NAMED_VALUES = {
+    "RM_NORMAL": {"tetra": "RM_NORMAL_TETRA", "central": "RM_NORMAL_CENTRAL"},
+    "RM_SHADOW": {"classic": "RM_SHADOW_CLASSIC", "improved": "RM_SHADOW_IMPROVED"},
+    "RM_BUDGET_POLICY": {"miss": "RM_BUDGET_MISS", "last": "RM_BUDGET_LAST", "best": "RM_BUDGET_BEST"},
+}
+INTEGER_KEYS = ("RM_MAX_STEPS", "RM_REFINE", "RM_SHADOW_STEPS")
+DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
+# The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
+# the budget runs out, no refinement.
+CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
+           "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0"}
+EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_OMEGA": "1.0", "RM_STEP_SCALE": "0.5",
+           "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
+
+
+@dataclass(frozen=True)
+class QualityTarget:
+    holes_pct: float = 0.01
+    false_hits_pct: float = 0.01
+    depth_err_px_p99: float = 0.5
+    normal_err_deg_p95: float = 1.0
+    psnr_db: float = 40.0
+
+    @classmethod
+    def parse(cls, text: str | None) -> QualityTarget:
+        """'holes=0.01,depth=0.5,normal=1,psnr=40,false=0.01' (any subset)."""
+        names = {"holes": "holes_pct", "false": "false_hits_pct", "depth": "depth_err_px_p99",
+                 "normal": "normal_err_deg_p95", "psnr": "psnr_db"}
+        values: dict[str, float] = {}
+        for item in (text or "").split(","):
+            if not item.strip():
+                continue
+            key, sep, value = item.partition("=")
+            if not sep or key.strip() not in names:
+                raise ProjectError(f"--target {item!r}: expected NAME=VALUE with NAME one of {', '.join(names)}")
+            try:
+                number = float(value)
+            except ValueError:
+                raise ProjectError(f"--target {item!r}: {value!r} is not a number") from None
+            if not math.isfinite(number) or number <= 0:
+                raise ProjectError(f"--target {item!r}: the value must be a positive number")
+            values[names[key.strip()]] = number
+        return cls(**values)
+
+
+def parse_sweep(items: Sequence[str]) -> list[dict[str, str]]:
+    """Configurations from KEY=V1,V2,... items (the cartesian product), as {RM_NAME: value} defines."""
+    axes: list[tuple[str, list[str]]] = []
+    for item in items:
+        key, sep, values = item.partition("=")
+        key = key.strip()
+        name = SWEEP_KEYS.get(key, key)
+        if not sep or not values.strip():
+            raise ProjectError(f"--sweep {item!r}: expected KEY=V1,V2,... e.g. omega=1.0,1.2")
+        if not name.startswith("RM_") or not name.replace("_", "").isalnum():
+            raise ProjectError(f"--sweep {item!r}: unknown key {key!r}: use an RM_* define or one of "
+                               + ", ".join(SWEEP_KEYS))
+        if any(name == n for n, _ in axes):
+            raise ProjectError(f"--sweep {item!r}: {key} is swept twice")
+        parsed = []
+        for v in values.split(","):
+            v = v.strip()
+            named = NAMED_VALUES.get(name, {})
+            if v in named:
+                parsed.append(named[v])
+                continue
+            if named and v in named.values():
+                parsed.append(v)
+                continue
+            try:
+                number = float(v)
+            except ValueError:
+                choices = f" (or one of {', '.join(named)})" if named else ""
+                raise ProjectError(f"--sweep {item!r}: {v!r} is not a number{choices}") from None
+            if not math.isfinite(number) or number < 0:
+                raise ProjectError(f"--sweep {item!r}: {v!r} must be a finite number >= 0")
+            if name in INTEGER_KEYS:
+                if number != int(number) or number < 1:
+                    raise ProjectError(f"--sweep {item!r}: {name} takes whole numbers >= 1, got {v!r}")
+                parsed.append(str(int(number)))
+            else:
+                parsed.append(repr(number))
+        axes.append((name, parsed))
+    return [dict(zip((n for n, _ in axes), combo, strict=True)) for combo in itertools.product(*(v for _, v in axes))]
+
+
+def config_label(defines: dict[str, str]) -> str:
+    short = {v: k for k, v in SWEEP_KEYS.items()}
+    named = {v: k for table in NAMED_VALUES.values() for k, v in table.items()}
+    return " ".join(f"{short.get(k, k)}={named.get(v, v)}" for k, v in defines.items()) or "defaults"
+
+
+@dataclass
+class Reference:
+    kind: str                # "float64 twin" or "self-reference"
+    hit: np.ndarray
+    t: np.ndarray            # inf where there is no hit
+    normal: np.ndarray
+    closest: np.ndarray      # how near each missing ray passes a surface
+    color: np.ndarray
+    pixel_angle: float
+
+
+def _is_scene(target: str) -> bool:
+    from .loaders import is_scene_file
+
+    p = Path(target)
+    return p.suffix.lower() in (".toml", ".json") and p.is_file() and is_scene_file(p)
+
+
+def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context) -> Reference:
+    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx)
+    if not _is_scene(target):
+        angle = _pixel_angle(target, size, ctx, state)
+        return Reference("self-reference", extreme.hit, np.where(extreme.hit, extreme.t, np.inf).astype(float),
+                         extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle)
+    from .scene import load_scene, scene_distance
+    from .sdf.camera import rayDirection, setCamera
+    from .sdf.trace import gradient, reference_march
+
+    scene = load_scene(target)
+    w, h = size
+    xs, ys = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
+    frag = np.stack([xs, ys], axis=-1).reshape(-1, 2)
+    cam = setCamera(scene.camera.position, scene.camera.target, math.radians(scene.camera.roll))
+    rd = rayDirection(cam, frag, (w, h), scene.camera.focal_length)
+    ro = np.broadcast_to(np.asarray(scene.camera.position, float), rd.shape).copy()
+    f = scene_distance(scene)
+
+    def at_time(p: np.ndarray) -> np.ndarray:
+        return f(p, time=state.time)
+
+    ref = reference_march(at_time, ro, rd, tmax=scene.march.max_distance,
+                          lipschitz=1.0 / scene.march.step_scale, rel_eps=1e-7, max_steps=50_000)
+    p_hit = ro + rd * np.where(ref.hit, ref.t, 0.0)[:, None]
+    g = gradient(at_time, p_hit, 1e-5)
+    n = g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-30)
+    shape2 = (h, w)
+    return Reference("float64 twin", ref.hit.reshape(shape2), ref.t.reshape(shape2), n.reshape(h, w, 3),
+                     ref.closest.reshape(shape2), extreme.color, 2.0 / (scene.camera.focal_length * h))
+
+
+def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, state: FrameState) -> float:
+    """RM_PIXEL_ANGLE as the shader computes it, read back through a one-pixel probe of its own defines."""
+    from .headless import as_project, render
+
+    project = as_project(target)
+    image = project.image
+    text = image.source.text.replace("void mainImage(", "void shadertoyLocalProbedImage(", 1)
+    text += "\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(RM_PIXEL_ANGLE, 0.0, 0.0, 1.0); }\n"
+    from .source import ShaderSource
+
+    src = ShaderSource(text, image.source.path, image.source.base_dir)
+    value = render(src, FrameState(size=size, time=state.time), target="rgba32f", ctx=ctx)[0, 0, 0]
+    return float(value)
+
+
+@dataclass
+class Row:
+    config: str
+    defines: dict[str, str]
+    baseline: bool = False
+    values: dict[str, Any] = field(default_factory=dict)
+
+
+def measure(probe: MarchProbe, ref: Reference) -> dict[str, Any]:
+    hit = probe.hit
+    t = np.where(hit, probe.t, np.inf).astype(float)
+    footprint_ref = np.where(ref.hit, ref.t, 1.0) * ref.pixel_angle
+    footprint_test = np.where(hit, t, 1.0) * ref.pixel_angle
+    both = hit & ref.hit
+    depth = depth_error_px(t, ref.t, footprint_ref, both)
+    normals = normal_error_deg(probe.normal.astype(float), ref.normal, both)
+    colour = np.clip(np.nan_to_num(probe.color, nan=0.0), 0.0, 1.0)
+    ref_colour = np.clip(ref.color, 0.0, 1.0)
+    mse = float(np.mean((colour - ref_colour) ** 2))
+    return {
+        "evals_per_pixel": float(probe.evals.mean()),
+        "iterations_mean": float(probe.steps.mean()),
+        "iterations_p95": percentile(probe.steps.astype(float), 95),
+        "warp_cost": warp_cost(probe.steps),
+        "holes_pct": holes_pct(hit, ref.hit),
+        "false_hits_pct": false_hits_pct(hit, ref.hit, ref.closest, footprint_test),
+        "false_hits_any_pct": false_hits_pct(hit, ref.hit),
+        "depth_err_px_p99": percentile(depth, 99),
+        "depth_err_px_mean": float(depth.mean()) if depth.size else 0.0,
+        "normal_err_deg_p95": percentile(normals, 95),
+        "psnr_db": 99.0 if mse == 0.0 else min(99.0, 10.0 * math.log10(1.0 / mse)),
+        "nonfinite": probe.nonfinite(),
+        "exhausted_pct": 100.0 * float(probe.exhausted.mean()),
+    }
+
+
+def error_score(values: dict[str, Any], target: QualityTarget) -> float:
+    if values["nonfinite"]:
+        return math.inf
+    ratios = [values["holes_pct"] / target.holes_pct, values["false_hits_pct"] / target.false_hits_pct,
+              values["depth_err_px_p99"] / target.depth_err_px_p99,
+              values["normal_err_deg_p95"] / target.normal_err_deg_p95,
+              10.0 ** ((target.psnr_db - values["psnr_db"]) / 20.0)]
+    return max(ratios)
+
+
+def pareto(points: Sequence[tuple[float, float]]) -> list[bool]:
+    """For each (cost, error): whether no other point is at least as good on both and better on one."""
+    out = []
+    for i, (c, e) in enumerate(points):
+        dominated = any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i)
+        out.append(not dominated)
+    return out
+
+
+@dataclass
+class AccuracyReport:
+    target_path: str
+    reference: str
+    renderer: str
+    size: tuple[int, int]
+    time: float
+    quality: QualityTarget
+    rows: list[Row]
+
+    def cheapest_meeting(self) -> Row | None:
+        ok = [r for r in self.rows if r.values["meets_target"]]
+        return min(ok, key=lambda r: r.values["evals_per_pixel"]) if ok else None
+
+    def to_json(self) -> dict[str, Any]:
+        best = self.cheapest_meeting()
+        return {"target": self.target_path, "reference": self.reference, "renderer": self.renderer,
+                "size": list(self.size), "time": self.time, "quality_target": self.quality.__dict__,
+                "cheapest_meeting_target": best.config if best else None,
+                "rows": [{"config": r.config, "defines": r.defines, "baseline": r.baseline, **r.values}
+                         for r in self.rows]}
+
+
+COLUMNS = ("config", "evals_per_pixel", "iterations_mean", "iterations_p95", "warp_cost", "gpu_ms", "host_ms",
+           "holes_pct", "false_hits_pct", "depth_err_px_p99", "normal_err_deg_p95", "psnr_db", "nonfinite",
+           "exhausted_pct", "error_score", "pareto", "meets_target")
+
+
+def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, str]] | None = None,
+                 size: tuple[int, int] = (320, 180), time: float = 0.0, quality: QualityTarget | None = None,
+                 timing_frames: int = 5, ctx: moderngl.Context | None = None, include_baseline: bool = True,
+                 progress: Any = None) -> AccuracyReport:
+    from .bench import bench
+    from .context import headless_context
+    from .headless import as_project
+
+    gl = ctx or headless_context()
+    quality = quality or QualityTarget()
+    target = os.fspath(target)
+    state = FrameState(size=size, time=time)
+    ref = reference_for(target, size, state, gl)
+    configs = list(configs) if configs is not None else parse_sweep(DEFAULT_SWEEP)
+    todo = [(config_label(c), c, False) for c in configs]
+    if include_baseline:
+        todo.insert(0, ("classic baseline", dict(CLASSIC), True))
+    rows = []
+    project = as_project(target)
+    for i, (label, defines, is_baseline) in enumerate(todo):
+        if progress:
+            progress(i, len(todo), label)
+        probe = probe_march(target, size, defines=defines, state=state, ctx=gl)
+        values = measure(probe, ref)
+        timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time, defines=defines)
+        values["gpu_ms"] = timing.gpu_ms.median
+        values["host_ms"] = timing.host_ms.median
+        values["error_score"] = error_score(values, quality)
+        values["meets_target"] = bool(values["error_score"] <= 1.0)
+        rows.append(Row(label, defines, is_baseline, values))
+    front = pareto([(r.values["evals_per_pixel"], r.values["error_score"]) for r in rows])
+    for r, on_front in zip(rows, front, strict=True):
+        r.values["pareto"] = bool(on_front)
+    renderer = gl.info["GL_RENDERER"]
+    if ctx is None:
+        gl.release()
+    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows)
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else ""
+    if isinstance(v, float):
+        return "inf" if math.isinf(v) else f"{v:.3g}"
+    return str(v)
+
+
+def table(report: AccuracyReport) -> str:
+    cols = ("config", "evals_per_pixel", "gpu_ms", "host_ms", "holes_pct", "false_hits_pct", "depth_err_px_p99",
+            "normal_err_deg_p95", "psnr_db", "exhausted_pct", "error_score", "pareto", "meets_target")
+    heads = ("config", "evals/px", "GPU ms", "host ms", "holes %", "false %", "depth p99 px", "normal p95 deg",
+             "PSNR dB", "exhausted %", "error", "front", "meets")
+    cells = [[_cell(r.config)] + [_cell(r.values[c]) for c in cols[1:]] for r in report.rows]
+    widths = [max(len(h), *(len(row[i]) for row in cells)) for i, h in enumerate(heads)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True))]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
+    return "\n".join(lines)
+
+
+def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str]) -> list[Path]:
+    from .plot import PlotPoint, pareto_plot
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    data = report.to_json()
+    (out / "results.json").write_text(json.dumps(data, indent=1, allow_nan=True) + "\n", encoding="utf-8")
+    with open(out / "results.csv", "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(COLUMNS)
+        for r in report.rows:
+            writer.writerow([r.config] + [r.values[c] for c in COLUMNS[1:]])
+    points = [PlotPoint(r.values["evals_per_pixel"], max(r.values["error_score"], 1e-3), r.config,
+                        r.values["pareto"], r.values["meets_target"], r.baseline) for r in report.rows
+              if math.isfinite(r.values["error_score"])]
+    pareto_plot(points, out / "pareto.png", title=f"{Path(report.target_path).name}: cost against error "
+                f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.renderer})",
+                xlabel="map() evaluations per pixel", ylabel="error score (1 = quality target)")
+    best = report.cheapest_meeting()
+    baseline = next((r for r in report.rows if r.baseline), None)
+    lines = [f"# Accuracy: {report.target_path}", "",
+             f"Reference: {report.reference}. Renderer: {report.renderer}. Size {report.size[0]}x{report.size[1]}, "
+             f"iTime {report.time:g}.", "",
+             "Quality target: " + ", ".join(f"{k} {v:g}" for k, v in report.quality.__dict__.items()) + ".", "",
+             f"Cheapest configuration that meets it: **{best.config}** ({best.values['evals_per_pixel']:.1f} map() "
+             f"evaluations per pixel)" if best else "No configuration meets the target.", ""]
+    if best and baseline:
+        lines += [f"Against the classic baseline ({baseline.values['evals_per_pixel']:.1f} evaluations per pixel, "
+                  f"error score {baseline.values['error_score']:.3g}): "
+                  f"{baseline.values['evals_per_pixel'] / best.values['evals_per_pixel']:.2f}x fewer evaluations, "
+                  f"{baseline.values['gpu_ms'] / max(best.values['gpu_ms'], 1e-9):.2f}x the GPU ms ratio, "
+                  f"{baseline.values['host_ms'] / max(best.values['host_ms'], 1e-9):.2f}x the host ms ratio.", ""]
+    lines += ["![cost against error](pareto.png)", "", "```text", table(report), "```", ""]
+    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
+    return [out / n for n in ("report.md", "results.csv", "results.json", "pareto.png")]
