@@ -326,6 +326,30 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the scene files")
     imp.set_defaults(func=_cmd_scene_import)
 
+    b = sub.add_parser("bench", help="measure compile time and GPU and host milliseconds per frame, headless",
+                       description="Compile a project, draw WARMUP untimed frames, then time FRAMES frames into an "
+                                   "offscreen RGBA8 target (headless EGL: no vsync, no readback while timing). "
+                                   "iTime stays at T and iFrame counts up, so an animated shader measures one "
+                                   "moment's work repeatedly. GPU ms come from GL timer queries around each "
+                                   "frame's draw; host ms are the wall time of draw + finish. On llvmpipe (the CPU "
+                                   "renderer) the timer queries under-report, as its rasterisation is deferred "
+                                   "(see BENCHMARKS.md): there, read the host figures. Compile ms covers assembly, "
+                                   "compile, link and media loading; set MESA_SHADER_CACHE_DISABLE=true for cold "
+                                   "compiles.")
+    b.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help + "; scene files work too")
+    b.add_argument("--size", type=parse_size, default=(1280, 720), metavar="WxH", help="default 1280x720")
+    b.add_argument("--frames", type=_bench_count, default=120, metavar="N", help="timed frames (default 120)")
+    b.add_argument("--warmup", type=_frame, default=10, metavar="N", help="untimed frames first (default 10)")
+    b.add_argument("--time", type=_finite_float, default=0.0, metavar="T",
+                   help="iTime of every frame in seconds (default 0)")
+    b.add_argument("--json", action="store_true", help="print one JSON object on stdout instead of the table")
+    _define_option(b)
+    b.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
+                   help="search DIR for #include <...> (before the bundled library); repeatable")
+    b.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
+    _media_options(b)
+    b.set_defaults(func=_cmd_bench)
+
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
     return parser
@@ -498,6 +522,33 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         write_png(diff_path, rgba)
     print(f"{'match' if result.passed else 'differ'}: {result.summary()}")
     return EXIT_OK if result.passed else EXIT_COMPILE
+
+
+def _bench_count(text: str) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", text) or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, e.g. 120, got {text!r}")
+    return int(text)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import json
+
+    from .bench import bench, format_table
+    from .context import headless_context
+    from .headless import default_demo_path
+    from .loaders import load_project
+
+    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
+                           missing_media=args.missing_media)
+    for warning in project.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    result = bench(headless_context(), project, size=args.size, frames=args.frames, warmup=args.warmup,
+                   time=args.time, defines=dict(args.defines), glsl_version=args.glsl_version,
+                   include_dirs=args.include_dirs)
+    print(json.dumps(result.to_json()) if args.json else format_table(result))
+    if result.nonfinite_pixels:
+        print(f"warning: the image has {result.nonfinite_pixels} non-finite pixels (NaN or Inf)", file=sys.stderr)
+    return EXIT_OK
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
