@@ -350,6 +350,26 @@ def build_parser() -> argparse.ArgumentParser:
     _media_options(b)
     b.set_defaults(func=_cmd_bench)
 
+    acc = sub.add_parser("accuracy", help="sweep the marcher's settings: cost against error, with the Pareto front",
+                         description="Render a scene file or a shader that marches with raymarch.glsl under each "
+                                     "configuration of the sweep, measure its error against a float64 reference "
+                                     "(scene files) or the shader itself at extreme settings (self-reference), and "
+                                     "its cost; writes report.md, results.csv, results.json and pareto.png.")
+    acc.add_argument("target", metavar="TARGET", help="a scene file (.toml/.json) or a .glsl that uses raymarch.glsl")
+    acc.add_argument("--sweep", action="append", default=[], metavar="KEY=V1,V2,...",
+                     help="a setting and its values (repeatable; the product is swept). Keys: max_steps, eps, omega, "
+                          "step_scale, refine, normal (tetra|central), normal_eps, shadow (classic|improved), "
+                          "budget (miss|last|best), shadow_steps, or any RM_* define. Default: "
+                          "eps=0.1,0.25,0.5,1.0 and omega=1.0,1.2,1.5")
+    acc.add_argument("--size", type=parse_size, default=(320, 180), metavar="WxH", help="default 320x180")
+    acc.add_argument("--time", type=_finite_float, default=0.0, metavar="T", help="iTime (default 0)")
+    acc.add_argument("--target", dest="quality", metavar="NAME=V,...",
+                     help="quality target, any of holes=0.01,false=0.01,depth=0.5,normal=1,psnr=40 (the defaults)")
+    acc.add_argument("--frames", type=_bench_count, default=5, metavar="N", help="timed frames per configuration")
+    acc.add_argument("--no-baseline", action="store_true", help="leave out the classic baseline")
+    acc.add_argument("-o", "--output", metavar="DIR", help="folder for report.md, results.csv/json, pareto.png")
+    acc.set_defaults(func=_cmd_accuracy)
+
     i = sub.add_parser("info", help="describe the headless OpenGL context")
     i.set_defaults(func=_cmd_info)
     return parser
@@ -522,6 +542,33 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         write_png(diff_path, rgba)
     print(f"{'match' if result.passed else 'differ'}: {result.summary()}")
     return EXIT_OK if result.passed else EXIT_COMPILE
+
+
+def _cmd_accuracy(args: argparse.Namespace) -> int:
+    from .accuracy import QualityTarget, parse_sweep, run_accuracy, table, write_outputs
+    from .loaders import load_project
+
+    target = Path(args.target)
+    quality = QualityTarget.parse(args.quality)
+    configs = parse_sweep(args.sweep) if args.sweep else None
+    load_project(target)  # a missing or unusable target is a usage error before any rendering
+
+    def progress(i: int, n: int, label: str) -> None:
+        print(f"[{i + 1}/{n}] {label}", file=sys.stderr, flush=True)
+
+    report = run_accuracy(target, configs=configs, size=args.size, time=args.time, quality=quality,
+                          timing_frames=args.frames, include_baseline=not args.no_baseline,
+                          progress=None if not sys.stderr.isatty() else progress)
+    print(f"{report.target_path}: reference {report.reference}, {report.renderer}, "
+          f"{report.size[0]}x{report.size[1]}, iTime {report.time:g}")
+    print(table(report))
+    best = report.cheapest_meeting()
+    print(f"cheapest configuration that meets the target: {best.config}" if best
+          else "no configuration meets the quality target")
+    if args.output:
+        for path in write_outputs(report, args.output):
+            print(f"wrote {path}")
+    return EXIT_OK
 
 
 def _bench_count(text: str) -> int:
