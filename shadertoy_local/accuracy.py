@@ -46,7 +46,7 @@ NAMED_VALUES = {
     "RM_SHADOW": {"classic": "RM_SHADOW_CLASSIC", "improved": "RM_SHADOW_IMPROVED"},
     "RM_BUDGET_POLICY": {"miss": "RM_BUDGET_MISS", "last": "RM_BUDGET_LAST", "best": "RM_BUDGET_BEST"},
 }
-INTEGER_KEYS = ("RM_MAX_STEPS", "RM_REFINE", "RM_SHADOW_STEPS")
+INTEGER_KEYS = {"RM_MAX_STEPS": 1, "RM_REFINE": 0, "RM_SHADOW_STEPS": 1}  # and their smallest values
 DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
 # The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
 # the budget runs out, no refinement.
@@ -118,8 +118,9 @@ def parse_sweep(items: Sequence[str]) -> list[dict[str, str]]:
             if not math.isfinite(number) or number < 0:
                 raise ProjectError(f"--sweep {item!r}: {v!r} must be a finite number >= 0")
             if name in INTEGER_KEYS:
-                if number != int(number) or number < 1:
-                    raise ProjectError(f"--sweep {item!r}: {name} takes whole numbers >= 1, got {v!r}")
+                if number != int(number) or number < INTEGER_KEYS[name]:
+                    raise ProjectError(f"--sweep {item!r}: {name} takes whole numbers >= {INTEGER_KEYS[name]}, "
+                                       f"got {v!r}")
                 parsed.append(str(int(number)))
             else:
                 parsed.append(repr(number))
