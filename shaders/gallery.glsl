@@ -1,8 +1,9 @@
-// gallery.glsl: every 3D primitive of sdf.glsl on a 7 x 5 grid on a tiled floor, one colour each (material ids,
+// gallery.glsl: every 3D primitive of sdf.glsl on an 8 x 5 grid on a tiled floor, one colour each (material ids,
 // RM_MATERIAL), lit by the sun (soft shadows) and the sky (AO); the camera orbits with iTime, or follows a mouse drag.
-// Cost: map() evaluates the floor and the objects of the 2 x 2 cells around p (4, not 34) plus a bound on the rest.
-// llvmpipe, 2 cores: `shadertoy-local render` at 320x180 takes 1.4-1.6 s (1.2 s compiling, 0.055 s the frame); a
-// frame costs 0.19 s at 640x360, and 0.33 s at 320x180 with -D GALLERY_ALL (every object at every step: 6x slower).
+// Cost: map() evaluates the floor and the objects of the 2 x 2 cells around p (4, not 36) plus a bound on the rest.
+// llvmpipe, 2 cores: `shadertoy-local render` at 320x180 takes 1.7-2.0 s (most of it compiling, 0.085 s the frame,
+// 0.035 s more than without the two fractals); a frame costs 0.31 s at 640x360, and 0.56 s at 320x180 with
+// -D GALLERY_ALL (every object at every step: 6.5x slower).
 // -D GALLERY_SOLO=k shows object k alone on a neutral backdrop (the thumbnails of docs/sdf.md).
 #define RM_MATERIAL
 #include <sdf.glsl>
@@ -14,7 +15,7 @@
 // Object k stands on the floor (y = 0) at the centre of its cell, in the library's own orientation (y up), and
 // stays inside |x|, |z| <= OBJECT_HALF_WIDTH, y <= OBJECT_HEIGHT: map()'s bound on the other cells relies on it.
 // Each case calls its primitive first; scripts/sdf_docs.py reads these lines to name the thumbnails.
-#define OBJECT_COUNT 34
+#define OBJECT_COUNT 36
 #define OBJECT_HALF_WIDTH 0.8
 #define OBJECT_HEIGHT 1.6
 
@@ -68,6 +69,11 @@ float objectDistance(int id, vec3 p)
     case 32: return udTriangle(p, vec3(-0.6, 0.05, 0.3), vec3(0.6, 0.1, -0.2), vec3(0.0, 1.35, 0.1)) - 0.02;
     case 33: return udQuad(p, vec3(-0.6, 0.05, 0.4), vec3(0.6, 0.05, 0.4), vec3(0.45, 1.25, -0.3),
                            vec3(-0.45, 1.25, -0.3)) - 0.02;
+    // The fractals: sdMandelbulb is iterated only within 1.5 of its centre (0.975 here; farther out it is its
+    // bounding ball's distance); sdApollonian tiles space, shown here in a box, thickened like the ud* surfaces.
+    case 34: return opScaleDistance(sdMandelbulb(opScalePoint(p - vec3(0.0, 0.7, 0.0), 0.65)), 0.65);
+    case 35: return clipped(opScaleDistance(sdApollonian(opScalePoint(p - vec3(0.2, 0.6, 0.2), 0.4)), 0.4) - 0.004,
+                            p, vec3(0.6));
     }
     return 1e10;                               // an empty cell
 }
@@ -81,7 +87,7 @@ vec3 objectColour(int id)
 }
 
 // ---- the grid ------------------------------------------------------------------------------------------------
-const int COLUMNS = 7;                         // along x
+const int COLUMNS = 8;                         // along x
 const int ROWS = 5;                            // along z
 const float CELL = 2.0;                        // cell size; objects keep CELL/2 - OBJECT_HALF_WIDTH from its walls
 
@@ -123,7 +129,7 @@ float outsideBlockBound(vec3 p, ivec2 base)
 // ---- the scene -----------------------------------------------------------------------------------------------
 // vec2(distance, material): material 0 is the floor, k + 1 is object k. The bound on the cells outside p's block
 // hardly ever decides a step: the march takes the same steps, and a pixel the same map() calls, as with
-// GALLERY_ALL (7.6 map() calls a pixel on average at 320x180, 85 at most); each call is just cheaper.
+// GALLERY_ALL (7.7 map() calls a pixel on average at 320x180, 86 at most); each call is just cheaper.
 vec2 map(vec3 p)
 {
     vec2 res = vec2(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), 0.0);
@@ -233,7 +239,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
     float dist = 3.3;
 #else
     vec3 target = vec3(0.0, -0.6, 0.0);
-    float dist = 16.5;
+    float dist = 17.5;
 #endif
     vec3 ro = target + dist * vec3(sin(angles.x) * cos(angles.y), sin(angles.y), -cos(angles.x) * cos(angles.y));
     mat3 ca = setCamera(ro, target, 0.0);

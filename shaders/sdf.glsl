@@ -34,6 +34,8 @@
 #include "sdf/ellipsoid.glsl"
 #include "sdf/triangle.glsl"
 #include "sdf/quad.glsl"
+#include "sdf/mandelbulb.glsl"
+#include "sdf/apollonian.glsl"
 #include "sdf/2d.glsl"
 #include "sdf/axis_frame.glsl"
 #include "sdf/operators.glsl"

@@ -28,6 +28,7 @@ from .domain import (
     opTwist,
     twist_lipschitz,
 )
+from .fractals import apollonianTrap, mandelbulbTrap, sdApollonian, sdMandelbulb
 from .modifiers import (
     opDisplace,
     opExtrusion,
@@ -102,6 +103,7 @@ from .quat import (
 )
 
 __all__ = [
+    "apollonianTrap",
     "bend_lipschitz",
     "cameraPixelAngle",
     "fbm",
@@ -109,6 +111,7 @@ __all__ = [
     "gradientNoise",
     "hashCell",
     "hashToFloat",
+    "mandelbulbTrap",
     "opCheapBend",
     "opDisplace",
     "opElongate",
@@ -156,6 +159,7 @@ __all__ = [
     "rotX",
     "rotY",
     "rotZ",
+    "sdApollonian",
     "sdBox",
     "sdBox2D",
     "sdBoxFrame",
@@ -173,6 +177,7 @@ __all__ = [
     "sdHexPrism",
     "sdInfiniteCone",
     "sdLink",
+    "sdMandelbulb",
     "sdOctahedron",
     "sdOctahedronBound",
     "sdPlane",
