@@ -311,10 +311,13 @@ def sdf_sections(files: list[GlslFile], thumbs: dict[tuple[str, int], Thumbnail]
         heading = ", ".join(dict.fromkeys(f.name for f in public))
         where = link(file) + ("" if file.path in included else " (not yet included by sdf.glsl)")
         block = [f"### {heading}", "", where, "", f"> {prose(file.header)}", ""]
-        if all(is_primitive(f) for f in public):
+        if any(is_primitive(f) for f in public):  # a primitive's file, maybe with companions (fractal traps)
             block += ["| thumbnail | signature | label | as drawn in the gallery |", "|---|---|---|---|"]
             seen: dict[str, int] = {}
             for fn in public:
+                if not is_primitive(fn):
+                    block.append(f"| (companion) | `{fn.signature}` | {label(fn, file)} | {prose(fn.comment)} |")
+                    continue
                 seen[fn.name] = seen.get(fn.name, 0) + 1
                 thumb = thumbs.get((fn.name, seen[fn.name]))
                 if thumb:
@@ -444,8 +447,9 @@ METHODS = """### Methods
   Silhouettes grow by at most the threshold: no false hit farther than half a pixel from a surface (H2).
 - **Secant refinement.** A loose threshold leaves the hit short of the surface by `d / sin(angle)` along a grazing
   ray (26 pixels at 1 degree). `RM_REFINE` secant steps through the last two samples land on the surface, each
-  kept only if it lands closer and capped at `RM_REFINE_JUMP` distances so it cannot jump through a bump: depth
-  error 0.0 px from 5 degrees up, 13.7 px at 1 degree (H1), depth p99 0.18 px at silhouettes (H2).
+  kept only if it lands closer and capped at `RM_REFINE_JUMP` distances so it cannot jump through a bump or a
+  thin part (a cap of 16 did, on a displaced sphere and on fractals): depth error 0.15 px at 5 degrees, 0 from 10,
+  16.8 px at 1 degree (H1); depth p99 0.017 px on a sphere's silhouettes, 2.3 px zoomed onto one (H2).
 - **Over-relaxation** (Keinert et al. 2014): steps of `RM_OMEGA * d`; when the spheres of two samples stop
   overlapping, the step may have passed a surface, so the march goes back and continues with plain steps.
   15 % fewer steps than plain tracing on the test scene at the same hits.

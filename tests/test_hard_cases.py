@@ -33,8 +33,8 @@ LIMITS = {
     "normal_p95_deg": 1.0,        # the quality target
     "holes_pct": 0.01,            # the quality target
     "false_hits_pct": 0.01,       # beyond one footprint; the quality target
-    "grazing_1deg_depth_px": 16.0,   # H1 at 1 degree: measured 13.7 (26 without the secant refinement)
-    "silhouette_depth_p99_px": 1.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 0.56
+    "grazing_1deg_depth_px": 20.0,   # H1 at 1 degree: measured 16.8 (26 without the secant refinement)
+    "silhouette_depth_p99_px": 3.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 2.29
     "dilation_px": 0.5 * 1.05,    # H2: farthest false hit from the surface = RM_EPS_PIXELS; measured 0.49
     "outward_normals": 0.99,      # H4: fraction of inner-wall normals pointing out of the solid; 8 of 5184 not
     "far_degradation": 3.0,       # H6: absolute coordinates at 1e5 vs camera-relative, depth p99; measured 5.9x
@@ -151,15 +151,17 @@ def grazing(ctx, scene, defines):
 def test_h1_grazing_rays(ctx, scene):
     """All rays from 1 degree up hit with the defaults; from 5 degrees up within the depth target, thanks to the
     secant steps after the hit (a hit threshold of half a pixel leaves the hit d / sin(angle) short: 26 px at
-    1 degree; the secant, capped at RM_REFINE_JUMP = 16 distances so it cannot jump through a bump, leaves 13.7 px
-    there; 0.0 px from 5 degrees). Classic tracing runs out of its 128 steps at 1 degree. At 0.1 degree both
-    budgets run out (H12 covers what then)."""
+    1 degree). The secant is capped at RM_REFINE_JUMP = 8 distances so it cannot jump through a bump; measured
+    with the defaults (3 steps): 16.8 px at 1 degree, 0.15 at 5, 0 from 10 (a cap of 16 gave 9.9 px at 1 degree
+    but let rays pass thin parts; 4 gave 21 and 1.5). Classic tracing runs out of its 128 steps at 1 degree. At
+    0.1 degree both budgets run out (H12 covers what then)."""
     ours = grazing(ctx, scene, {})
     classic = grazing(ctx, scene, CLASSIC)
     for deg in GRAZING_DEG[1:]:
         hit, err, steps, exhausted = ours[deg]
         assert hit and not exhausted, (scene, deg, ours[deg])
-        assert err < (LIMITS["depth_p99_px"] if deg >= 5.0 else LIMITS["grazing_1deg_depth_px"]), (deg, ours[deg])
+        limit = "grazing_1deg_depth_px" if deg == 1.0 else "depth_p99_px"
+        assert err < LIMITS[limit], (deg, ours[deg])
     assert ours[0.1][3], "0.1 degrees needs more than 160 steps: the case is meant to exhaust the budget"
     assert not classic[1.0][0] and classic[1.0][3], classic[1.0]  # measured: exhausted at 128 steps, a hole
     for deg in GRAZING_DEG[2:]:

@@ -27,12 +27,13 @@ bool rmHasPrimary = false;
 // linearly along the ray, so the secant through the last two samples lands on the surface, and it is kept only if
 // it lands closer. Without a previous sample, the one plain step of d that is always safe.
 #ifndef RM_REFINE
-#define RM_REFINE 2
+#define RM_REFINE 3
 #endif
 // The longest secant step, in units of the distance at the hit: a longer jump along a ray that only grazes a
-// bump could pass through it. 16 fully corrects rays down to about 3.6 degrees of incidence.
+// bump or a thin part could pass through it (measured with 16: rays ended past the first surface on a displaced
+// sphere and on fractals). 8 (three steps) corrects rays from about 5 degrees of incidence, in part below.
 #ifndef RM_REFINE_JUMP
-#define RM_REFINE_JUMP 16.0
+#define RM_REFINE_JUMP 8.0
 #endif
 
 // (ta, da), (tb, db): the last two samples, distances in the march's sense (side * map()).

@@ -1,0 +1,425 @@
+"""The generic scene shader: the baseline that compiled scenes are measured against (issue 8, section 4).
+
+Built like the course template's shader: ONE fixed image-pass source for every scene. Its map() loops over uniform
+arrays of up to 20 spheres, 20 boxes and 20 tori and, for every object at every step, tests its operation code,
+evaluates its sine animation (position and Euler rotation, turned into a quaternion), its repetition flag and its
+shape type. The floor, shadows, AO, outline, point lights and the march settings are uniforms too. The shading is
+glsl.py's (same sky, sun, shadow, AO, ambient, far plane, outline and gamma), so for the same scene the generic and
+the compiled images agree; only the specialisation differs.
+
+    >>> from shadertoy_local.scene import load_scene  # doctest: +SKIP
+    >>> renderer = GenericSceneRenderer(ctx)  # doctest: +SKIP
+    >>> renderer.set_scene(load_scene("union.toml"))  # doctest: +SKIP
+    >>> image = renderer.render(FrameState(size=(320, 180), time=1.0))  # doctest: +SKIP
+
+What it holds (generic_uniforms raises ValueError otherwise): sdSphere, sdBox and sdRoundBox (a box whose size is
+shrunk by the rounding), sdTorus, each with position, rotation (Euler degrees or a quaternion), uniform scale,
+rounding, colour, op and smooth k, repetition and animation; no other primitive and no fractal. Objects are applied
+in the course order, unions, then subtractions, then intersections, spheres before boxes before tori within each op
+(the order course.py writes), so a scene in another order is refused rather than drawn differently.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..source import bundled_shader_dir
+from .glsl import FAR, normalize
+from .model import OPS, Scene, SceneObject
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from ..frame import FrameState
+    from ..renderer import Target
+    from ..source import AssembledSource
+
+SLOTS = 20                                   # per shape type, as in the course template
+SHAPE_TYPES = ("sphere", "box", "torus")     # slot index = type * SLOTS + i
+MAX_LIGHTS = 4
+_SHAPE_TYPE = {"sdSphere": 0, "sdBox": 1, "sdRoundBox": 1, "sdTorus": 2}
+
+_GENERIC_GLSL = """\
+// The generic scene shader (shadertoy_local/scene/generic.py): one program for every scene, like the course
+// template's. map() loops over uniform arrays of up to 20 spheres, 20 boxes and 20 tori and tests each object's
+// operation, animation, repetition and type at every step; features and march settings are uniforms. The
+// shading is that of the compiled scenes (scene/glsl.py), so both draw the same image.
+
+#define SLOTS 20
+#define SPHERE 0
+#define BOX 1
+#define TORUS 2
+
+// Shapes: slot = type * SLOTS + i, for i below the type's count.
+uniform int uSphereCount;
+uniform int uBoxCount;
+uniform int uTorusCount;
+uniform vec3 uPosition[3 * SLOTS];
+uniform vec4 uSize[3 * SLOTS];       // sphere: x radius; box: xyz half size; torus: x major, y minor; w rounding
+uniform vec3 uRotation[3 * SLOTS];   // Euler degrees (x, then y, then z), turned into a quaternion per step
+uniform vec4 uOp[3 * SLOTS];         // x: 0 union, 1 subtraction, 2 intersection; y smooth k (0 sharp);
+                                     // z: 1 repeat every w
+uniform vec3 uColor[3 * SLOTS];
+uniform vec4 uMove[3 * SLOTS];       // position animation: xyz amplitude, w speed
+uniform vec4 uTurn[3 * SLOTS];       // rotation animation: xyz amplitude in degrees, w speed
+
+// Camera, sun, sky.
+uniform vec3 uCameraPosition;
+uniform vec3 uCameraTarget;
+uniform float uCameraRoll;           // radians
+uniform float uFocal;
+uniform vec3 uSunDirection;          // unit, toward the sun
+uniform vec3 uSunColor;
+uniform vec3 uSkyColor;
+uniform vec3 uSkyHorizon;
+uniform vec3 uSkyGround;
+uniform float uAmbient;
+
+// Features, switched at run time.
+uniform int uFloor;                  // 1: the plane y = uFloorHeight starts the running distance
+uniform float uFloorHeight;
+uniform vec3 uFloorColor;
+uniform int uShadows;                // 0 none, 1 soft, 2 hard
+uniform float uShadowK;              // 1 / penumbra width
+uniform float uShadowTmin;
+uniform float uShadowTmax;
+uniform int uAO;
+uniform int uOutline;
+uniform float uOutlineWidth;
+uniform vec3 uOutlineColor;
+uniform int uLightCount;
+uniform vec3 uLightPosition[4];
+uniform vec3 uLightColor[4];         // colour times intensity
+uniform float uFarPlane;
+uniform float uGamma;
+
+// March settings (GLSL ES 3.00 allows loop bounds that are not constant).
+uniform int uMaxSteps;
+uniform float uMaxDistance;
+uniform float uEpsPixels;
+uniform float uEpsMin;
+uniform float uStepScale;
+uniform float uOmega;
+
+#define RM_MAX_STEPS uMaxSteps
+#define RM_TMAX uMaxDistance
+#define RM_FOCAL uFocal
+#define RM_EPS_PIXELS uEpsPixels
+#define RM_EPS_MIN uEpsMin
+#define RM_STEP_SCALE uStepScale
+#define RM_OMEGA uOmega
+// The course's AO (used only while uAO is on): taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
+#define RM_AO_START 0.001
+#define RM_AO_SPAN 0.15
+#define RM_AO_STRENGTH 2.0
+
+#include <sdf/sphere.glsl>
+#include <sdf/box.glsl>
+#include <sdf/torus.glsl>
+#include <sdf/repetition.glsl>
+#include <sdf/operators.glsl>
+#include <sdf/material.glsl>
+#include <quat.glsl>
+#include <raymarch.glsl>
+#include <lighting/shadow.glsl>
+#include <lighting/ao.glsl>
+#include <lighting/shading.glsl>
+#include <camera.glsl>
+
+int shapeCount(int type)
+{
+    return type == SPHERE ? uSphereCount : (type == BOX ? uBoxCount : uTorusCount);
+}
+
+// One object's distance, its animation, repetition and rotation evaluated here, at every step.
+float objectDistance(int type, int slot, vec3 p)
+{
+    vec3 q = p - (uPosition[slot] + uMove[slot].xyz * sin(uMove[slot].w * iTime));
+    if (uOp[slot].z > 0.5) q = opRepetition(q, vec3(uOp[slot].w));
+    vec4 turn = qFromEulerDeg(uRotation[slot] + uTurn[slot].xyz * sin(uTurn[slot].w * iTime));
+    q = qRotate(qConjugate(turn), q);
+    vec4 size = uSize[slot];
+    float d;
+    if (type == SPHERE) d = sdSphere(q, size.x);
+    else if (type == BOX) d = sdBox(q, size.xyz);
+    else d = sdTorus(q, size.xy);
+    return d - size.w;
+}
+
+float startDistance(vec3 p)
+{
+    return uFloor == 1 ? p.y - uFloorHeight : FAR_DISTANCE;
+}
+
+// The running distance d combined with an object's o by operation op (glsl.py's combine(), with k = 0 sharp).
+float combine(float d, float o, int op, float k)
+{
+    if (op == 0) return k > 0.0 ? opSmoothUnion(d, o, k) : min(d, o);
+    if (op == 1) return k > 0.0 ? opSmoothSubtraction(o, d, k) : max(-o, d);
+    return k > 0.0 ? opSmoothIntersection(d, o, k) : max(d, o);
+}
+
+// Unions, then subtractions, then intersections (the course order); spheres, boxes, tori within each.
+float map(vec3 p)
+{
+    float d = startDistance(p);
+    for (int op = 0; op < 3; op++) {
+        for (int type = 0; type < 3; type++) {
+            for (int i = 0; i < shapeCount(type); i++) {
+                int slot = type * SLOTS + i;
+                if (int(uOp[slot].x) != op) continue;
+                d = combine(d, objectDistance(type, slot, p), op, uOp[slot].y);
+            }
+        }
+    }
+    return d;
+}
+
+// The colour at a surface point: the same loops, blending colours with the operators' weights.
+vec3 sceneColor(vec3 p)
+{
+    float d = startDistance(p);
+    vec3 col = uFloor == 1 ? uFloorColor : vec3(0.0);
+    for (int op = 0; op < 3; op++) {
+        for (int type = 0; type < 3; type++) {
+            for (int i = 0; i < shapeCount(type); i++) {
+                int slot = type * SLOTS + i;
+                if (int(uOp[slot].x) != op) continue;
+                float o = objectDistance(type, slot, p);
+                float k = uOp[slot].y;
+                vec2 b;
+                if (op == 0) {
+                    b = opSmoothUnionBlend(d, o, k);
+                    col = mix(col, uColor[slot], b.y);
+                } else if (op == 1) {
+                    b = opSmoothSubtractionBlend(o, d, k);
+                    col = mix(uColor[slot], col, b.y);
+                } else {
+                    b = opSmoothIntersectionBlend(d, o, k);
+                    col = mix(col, uColor[slot], b.y);
+                }
+                d = b.x;
+            }
+        }
+    }
+    return col;
+}
+
+vec3 sky(vec3 rd)
+{
+    vec3 col = uSkyColor - rd.y * rd.y * 0.5;
+    col = mix(col, 0.85 * uSkyHorizon, pow(1.0 - max(rd.y, 0.0), 4.0));
+    float s = clamp(dot(rd, uSunDirection), 0.0, 1.0);
+    col += 0.25 * uSunColor * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)
+        + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);
+    return mix(col, 0.68 * uSkyGround, pow(1.0 - max(rd.y, 0.0), 16.0));
+}
+
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    vec3 ro = uCameraPosition;
+    mat3 ca = setCamera(ro, uCameraTarget, uCameraRoll);
+    vec3 rd = rayDirection(ca, fragCoord, iResolution.xy, RM_FOCAL);
+    vec3 col = sky(rd);
+    RMHit h = rmMarch(ro, rd);
+    if (h.hit) {
+        vec3 p = ro + rd * h.t;
+        vec3 n = rmNormal(p, h.t);
+        float sun = rmLambert(n, uSunDirection);
+        if (uShadows == 1) {
+            sun = sun * rmSoftShadow(rmShadowOrigin(p, n, h.t), uSunDirection, uShadowTmin, uShadowTmax, uShadowK);
+        } else if (uShadows == 2) {
+            sun = sun * rmHardShadow(rmShadowOrigin(p, n, h.t), uSunDirection, uShadowTmin, uShadowTmax);
+        }
+        vec3 light = uAmbient * sky(n);
+        if (uAO == 1) light = light * rmAO(p, n) * (0.5 + 0.5 * n.y);
+        if (h.t < uFarPlane) light += uSunColor * sun;   // beyond the far plane: ambient only
+        for (int j = 0; j < uLightCount; j++) {
+            vec3 toLight = uLightPosition[j] - p;
+            light += uLightColor[j] * rmLambert(n, normalize(toLight)) / dot(toLight, toLight);
+        }
+        col = sceneColor(p) * light;
+    }
+    else if (uOutline == 1 && h.closest < uOutlineWidth) col = uOutlineColor;
+    fragColor = vec4(pow(max(col, vec3(0.0)), vec3(uGamma)), 1.0);
+}
+"""
+
+
+def generic_shader() -> str:
+    """The generic shader's GLSL text for an image pass: the same for every scene."""
+    return _GENERIC_GLSL.replace("FAR_DISTANCE", _glsl_float(FAR))
+
+
+def _glsl_float(x: float) -> str:
+    text = repr(float(x))
+    return text if re.search(r"[.e]", text) else text + ".0"
+
+
+@lru_cache(maxsize=1)
+def library_defaults() -> dict[str, float]:
+    """The march defaults of raymarch/config.glsl that a compiled scene keeps when it sets nothing
+    (RM_EPS_PIXELS, RM_EPS_MIN, RM_OMEGA), read from the file so the two shaders cannot drift apart."""
+    text = (bundled_shader_dir() / "raymarch" / "config.glsl").read_text(encoding="utf-8")
+    out = {}
+    for name in ("RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA"):
+        match = re.search(rf"^#define {name} (\S+)\s*$", text, re.M)
+        if match is None:  # pragma: no cover - the library changed shape
+            raise RuntimeError(f"raymarch/config.glsl: no default for {name}")
+        out[name] = float(match.group(1))
+    return out
+
+
+def euler_degrees(quaternion: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """Euler angles (degrees, x then y then z: qFromEulerDeg's convention) of the rotation by a quaternion."""
+    from ..sdf.quat import qToMat3
+
+    q = np.asarray(quaternion, float)
+    m = np.asarray(qToMat3(q / np.linalg.norm(q)), float)     # m = Rz(c) Ry(b) Rx(a)
+    sin_b = -float(np.clip(m[2, 0], -1.0, 1.0))
+    b = math.asin(sin_b)
+    if abs(sin_b) < 1.0 - 1e-12:
+        a = math.atan2(m[2, 1], m[2, 2])
+        c = math.atan2(m[1, 0], m[0, 0])
+    else:  # gimbal lock: only a - c (or a + c) is defined; put it all in c
+        a = 0.0
+        c = math.atan2(-m[0, 1], m[1, 1])
+    return (math.degrees(a), math.degrees(b), math.degrees(c))
+
+
+def _where(scene: Scene, i: int, obj: SceneObject) -> str:
+    place = f"{scene.path}:{obj.line}: " if scene.path is not None and obj.line else ""
+    return f"{place}objects[{i}] ({obj.shape.name})"
+
+
+def _slot_values(scene: Scene, i: int, obj: SceneObject) -> tuple[int, dict[str, tuple[float, ...]]]:
+    """(shape type, the object's value for each per-slot array)."""
+    name = obj.shape.name
+    if obj.trap_color is not None or name not in _SHAPE_TYPE:
+        raise ValueError(f"{_where(scene, i, obj)}: the generic shader holds only spheres, boxes and tori "
+                         "(sdSphere, sdBox, sdRoundBox, sdTorus), like the course template; this scene can only be "
+                         "compiled (shadertoy_local.scene.compile_scene)")
+    s = obj.scale
+    kind = _SHAPE_TYPE[name]
+    if name == "sdSphere":
+        size = (float(obj.args[0]) * s, 0.0, 0.0, obj.round)
+    elif name == "sdBox":
+        b = np.asarray(obj.args[0], float)
+        size = (*(b * s), obj.round)
+    elif name == "sdRoundBox":   # the same formula as sdBox(p, b - r) - r
+        b, r = np.asarray(obj.args[0], float), float(obj.args[1])
+        size = (*((b - r) * s), r * s + obj.round)
+    else:
+        t = np.asarray(obj.args[0], float)
+        size = (t[0] * s, t[1] * s, 0.0, obj.round)
+    rotation = euler_degrees(obj.quaternion) if obj.quaternion is not None else obj.rotation
+    values = {
+        "uPosition": obj.position,
+        "uSize": tuple(float(x) for x in size),
+        "uRotation": tuple(float(x) for x in rotation),
+        "uOp": (float(OPS.index(obj.op)), obj.smooth, 1.0 if obj.repeat else 0.0, obj.repeat),
+        "uColor": obj.color,
+        "uMove": (*obj.animate_position.amplitude, obj.animate_position.speed),
+        "uTurn": (*obj.animate_rotation.amplitude, obj.animate_rotation.speed),
+    }
+    return kind, values
+
+
+_ARRAY_WIDTH = {"uPosition": 3, "uSize": 4, "uRotation": 3, "uOp": 4, "uColor": 3, "uMove": 4, "uTurn": 4}
+
+
+def generic_uniforms(scene: Scene) -> dict[str, Any]:
+    """The generic shader's uniform values for a scene: {name: value}; arrays are lists (one tuple per slot,
+    3 * SLOTS of them, unused slots zero). ValueError for a scene the generic shader cannot hold."""
+    arrays: dict[str, list[tuple[float, ...]]] = {n: [(0.0,) * w] * (3 * SLOTS) for n, w in _ARRAY_WIDTH.items()}
+    counts = [0, 0, 0]
+    last_order = (0, 0)
+    for i, obj in enumerate(scene.objects):
+        kind, values = _slot_values(scene, i, obj)
+        order = (OPS.index(obj.op), kind)
+        if order < last_order:
+            raise ValueError(f"{_where(scene, i, obj)}: the generic shader applies unions, then subtractions, then "
+                             "intersections, and spheres before boxes before tori within each (the course order); "
+                             f"this {SHAPE_TYPES[kind]} ({obj.op}) comes after a {SHAPE_TYPES[last_order[1]]} "
+                             f"({OPS[last_order[0]]}), so the generic shader would draw another shape")
+        last_order = order
+        if counts[kind] == SLOTS:
+            raise ValueError(f"{_where(scene, i, obj)}: the generic shader holds at most {SLOTS} "
+                             f"{SHAPE_TYPES[kind]} objects")
+        slot = kind * SLOTS + counts[kind]
+        counts[kind] += 1
+        for name, value in values.items():
+            arrays[name][slot] = tuple(float(x) for x in value)
+    if len(scene.lights) > MAX_LIGHTS:
+        raise ValueError(f"{scene.name}: the generic shader holds at most {MAX_LIGHTS} point lights, "
+                         f"the scene has {len(scene.lights)}")
+    defaults = library_defaults()
+    m, sh = scene.march, scene.shadows
+    lights = [tuple(float(x) for x in lt.position) for lt in scene.lights]
+    light_colors = [tuple(float(c * lt.intensity) for c in lt.color) for lt in scene.lights]
+    pad = [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(lights))
+    return {
+        "uSphereCount": counts[0], "uBoxCount": counts[1], "uTorusCount": counts[2],
+        **arrays,
+        "uCameraPosition": scene.camera.position, "uCameraTarget": scene.camera.target,
+        "uCameraRoll": math.radians(scene.camera.roll), "uFocal": scene.camera.focal_length,
+        "uSunDirection": normalize(scene.sun.direction), "uSunColor": scene.sun.color,
+        "uSkyColor": scene.sky.color, "uSkyHorizon": scene.sky.horizon, "uSkyGround": scene.sky.ground,
+        "uAmbient": scene.sky.ambient,
+        "uFloor": int(scene.floor.enabled), "uFloorHeight": scene.floor.height, "uFloorColor": scene.floor.color,
+        "uShadows": (1 if sh.kind == "soft" else 2) if sh.enabled else 0, "uShadowK": 1.0 / sh.width,
+        "uShadowTmin": sh.tmin, "uShadowTmax": sh.tmax,
+        "uAO": int(scene.ao.enabled),
+        "uOutline": int(scene.outline.enabled), "uOutlineWidth": scene.outline.width,
+        "uOutlineColor": scene.outline.color,
+        "uLightCount": len(lights), "uLightPosition": lights + pad, "uLightColor": light_colors + pad,
+        "uFarPlane": m.far_plane, "uGamma": scene.output.gamma,
+        "uMaxSteps": m.max_steps, "uMaxDistance": m.max_distance,
+        "uEpsPixels": 0.0 if m.epsilon is not None else defaults["RM_EPS_PIXELS"],
+        "uEpsMin": m.epsilon if m.epsilon is not None else defaults["RM_EPS_MIN"],
+        "uStepScale": m.step_scale, "uOmega": m.omega if m.omega is not None else defaults["RM_OMEGA"],
+    }
+
+
+def generic_source(glsl_version: str = "300es") -> AssembledSource:
+    """The generic shader assembled as an image pass (includes resolved against the bundled library)."""
+    from ..source import ShaderSource, assemble_image_pass
+
+    return assemble_image_pass(ShaderSource(generic_shader(), "generic scene shader", bundled_shader_dir()),
+                               glsl_version=glsl_version)
+
+
+def apply_uniforms(program: moderngl.Program, values: dict[str, Any]) -> None:
+    """Write generic_uniforms' values into the program (uniforms the driver optimised out are skipped)."""
+    from ..renderer import set_uniform
+
+    for name, value in values.items():
+        set_uniform(program, name, value)
+
+
+class GenericSceneRenderer:
+    """The generic shader compiled once; set_scene() loads a scene's uniforms, then draw/render as ImageRenderer
+    (which sets only the Shadertoy uniforms, so the scene's stay as loaded)."""
+
+    def __init__(self, ctx: moderngl.Context, source: AssembledSource | None = None) -> None:
+        from ..renderer import ImageRenderer
+
+        self.image = ImageRenderer(ctx, source or generic_source())
+        self.program = self.image.program
+
+    def set_scene(self, scene: Scene) -> None:
+        apply_uniforms(self.program, generic_uniforms(scene))
+
+    def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
+        return self.image.draw(state, target)
+
+    def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
+        return self.image.render(state, target)
+
+    def release(self) -> None:
+        self.image.release()
