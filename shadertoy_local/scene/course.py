@@ -17,7 +17,8 @@ The mapping (also in docs/scenes.md):
   is the hard-shadow scene), softShadowMin/Max -> [shadows]; showFloor -> [floor]; outlinePostProcess,
   outlineWidth -> [outline]; gamma -> [output]; the camera's focal length f (uv = (fragCoord - 0.5 res) / res.y)
   is 2 f in this tool's convention (uv in [-1, 1] vertically).
-- mandelbulb = 1 adds an sdMandelbulb at (0, 1, 0); weirdScene = 1 the sdApollonian fractal (it fills space).
+- mandelbulb = 1 adds an sdMandelbulb at (0, 1, 0); weirdScene = 1 the sdApollonian fractal (it fills space), offset
+  by (0.3, 0.45, 0.1): at the origin the course camera (0, 1, -6) sits on one of its planes.
 """
 
 from __future__ import annotations
@@ -106,7 +107,7 @@ def course_scene_toml(name: str, scene: dict[str, Any], defaults: dict[str, Any]
         out += ["[[objects]]", 'shape = "sdMandelbulb"', "position = [0.0, 1.0, 0.0]", "color = [0.9, 0.6, 0.3]",
                 "trap_color = [0.2, 0.4, 0.9]", ""]
     if st.get("weirdScene"):
-        out += ["[[objects]]", 'shape = "sdApollonian"', "color = [0.85, 0.8, 0.7]",
+        out += ["[[objects]]", 'shape = "sdApollonian"', "position = [0.3, 0.45, 0.1]", "color = [0.85, 0.8, 0.7]",
                 "trap_color = [0.3, 0.5, 0.8]", ""]
     for shape in shapes:
         out += _object_lines(shape)
