@@ -444,12 +444,13 @@ METHODS = """### Methods
 - **Hit test in pixel footprints.** A ray hits where `|d| < RM_EPS_PIXELS` footprints (the width of a pixel at
   that distance, `t * RM_PIXEL_ANGLE`), never below `RM_EPS_MIN` or `RM_EPS_ULPS` ulps of `|p|`, so far rays stop
   early, near ones stay exact, and a ray far from the origin cannot stall on a threshold float32 cannot resolve.
-  Silhouettes grow by at most the threshold: no false hit farther than half a pixel from a surface (H2).
+  Silhouettes grow by at most the threshold (0.07 px measured, H2). The default 0.1 was chosen by
+  `benchmarks/accuracy_sweep.py`: at 0.5 every edge moves by half a pixel, which costs depth and PSNR everywhere.
 - **Secant refinement.** A loose threshold leaves the hit short of the surface by `d / sin(angle)` along a grazing
-  ray (26 pixels at 1 degree). `RM_REFINE` secant steps through the last two samples land on the surface, each
-  kept only if it lands closer and capped at `RM_REFINE_JUMP` distances so it cannot jump through a bump or a
-  thin part (a cap of 16 did, on a displaced sphere and on fractals): depth error 0.15 px at 5 degrees, 0 from 10,
-  16.8 px at 1 degree (H1); depth p99 0.017 px on a sphere's silhouettes, 2.3 px zoomed onto one (H2).
+  ray (26 pixels at 1 degree for half a pixel). `RM_REFINE` secant steps through the last two samples land on the
+  surface, each kept only if it lands closer and capped at `RM_REFINE_JUMP` distances so it cannot jump through a
+  bump or a thin part (a cap of 16 did, on a displaced sphere and on fractals): depth error 3.6 px at 1 degree,
+  0.03 at 5, 0 from 10 (H1); depth p99 7e-5 px on a sphere's silhouettes, 0.62 px zoomed onto one (H2).
 - **Over-relaxation** (Keinert et al. 2014): steps of `RM_OMEGA * d`; when the spheres of two samples stop
   overlapping, the step may have passed a surface, so the march goes back and continues with plain steps.
   15 % fewer steps than plain tracing on the test scene at the same hits.
@@ -459,12 +460,12 @@ METHODS = """### Methods
   `RM_STEP_SCALE = 1/L`: a displaced sphere with L = 2.9 leaves 1.9 % holes at scale 1 and none at 1/L (H5).
 - **Budget policy.** When `RM_MAX_STEPS` runs out: `RM_BUDGET_MISS`, `RM_BUDGET_LAST` (hit at the last t) or
   `RM_BUDGET_BEST` (default: the sample with the smallest `|d|` per threshold, accepted below `RM_BEST_ACCEPT`
-  thresholds): on grazing floor rays at 24 steps it turned 9.6 % holes into 1.4 % (H12).
+  thresholds): on grazing floor rays at 24 steps it turned 18.4 % holes into 10.7 %, with no false hits (H12).
 - **Normals** by four tetrahedral taps (or six central differences) in a loop from `RM_ZERO`, so `map()` is not
-  inlined per tap; the tap distance is 0.02 footprints, at the bottom of the error's U-curve (H9: 0.26 degrees
+  inlined per tap; the tap distance is 0.02 footprints, at the bottom of the error's U-curve (H9: 0.12 degrees
   p95 on a rounded box against the float64 gradient).
 - **Shadows** start at `rmShadowOrigin(p, n, t)`, `RM_SHADOW_BIAS` (1e-3) off the surface: no acne and no leaks
-  under a 10-degree light, where a zero offset shadows 92 % of the lit floor (H10). The improved soft shadow has
+  under a 10-degree light, where a zero offset shadows 93 % of the lit floor (H10). The improved soft shadow has
   no bands at 16 steps where the classic one has, at a small darkening (H11).
 - **Far from the origin and late in time**: keep coordinates camera-relative (H6), and wrap iTime on the host with
   `--time-wrap` (H7)."""

@@ -33,18 +33,19 @@ LIMITS = {
     "normal_p95_deg": 1.0,        # the quality target
     "holes_pct": 0.01,            # the quality target
     "false_hits_pct": 0.01,       # beyond one footprint; the quality target
-    "grazing_1deg_depth_px": 20.0,   # H1 at 1 degree: measured 16.8 (26 without the secant refinement)
-    "silhouette_depth_p99_px": 3.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 2.29
-    "dilation_px": 0.5 * 1.05,    # H2: farthest false hit from the surface = RM_EPS_PIXELS; measured 0.49
-    "outward_normals": 0.99,      # H4: fraction of inner-wall normals pointing out of the solid; 8 of 5184 not
-    "far_degradation": 3.0,       # H6: absolute coordinates at 1e5 vs camera-relative, depth p99; measured 5.9x
-    "unwrapped_depth_px": 1.0,    # H7: without host wrapping the error must show; measured 5.0 px
-    "u_curve_walls": 10.0,        # H9: both ends of the sweep vs its best; measured 265x and 37x
-    "u_curve_default": 1.5,       # H9: the default vs the sweep's best; measured 1.04x
+    "grazing_1deg_depth_px": 5.0,    # H1 at 1 degree: measured 3.6
+    "silhouette_depth_p99_px": 1.0,  # H2 zoomed on a silhouette, where every ray grazes: measured 0.62
+    "dilation_px": 0.25,          # H2: farthest false hit from the surface, in pixels: measured 0.066 (0.14 zoomed,
+                                  # where rays that run out of steps are accepted up to RM_BEST_ACCEPT thresholds)
+    "outward_normals": 0.99,      # H4: fraction of inner-wall normals pointing out of the solid (edges excepted)
+    "far_degradation": 3.0,       # H6: absolute coordinates at 1e5 vs camera-relative, depth p99; measured 3200x
+    "unwrapped_depth_px": 1.0,    # H7: without host wrapping the error must show; measured 3.6 px
+    "u_curve_walls": 10.0,        # H9: both ends of the sweep vs its best; measured 605x and 84x
+    "u_curve_default": 1.5,       # H9: the default vs the sweep's best; measured 1.08x
     "shadow_converged_err": 0.01, # H11 classic at 16-32 steps vs converged; measured 0.0046
     "shadow_improved_err": 0.05,  # H11 improved's darkening; measured 0.037
-    "best_vs_miss_holes": 0.25,   # H12: best candidate's holes / miss policy's; measured 0.14
-    "best_vs_last_false": 0.1,    # H12: best candidate's false hits / last-t policy's; measured 0.056
+    "best_vs_miss_holes": 0.75,   # H12: best candidate's holes / miss policy's; measured 0.58
+    "best_vs_last_false": 0.1,    # H12: best candidate's false hits / last-t policy's; measured 0
 }
 
 CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
@@ -149,12 +150,12 @@ def grazing(ctx, scene, defines):
 
 @pytest.mark.parametrize("scene", sorted(GRAZING_SCENES))
 def test_h1_grazing_rays(ctx, scene):
-    """All rays from 1 degree up hit with the defaults; from 5 degrees up within the depth target, thanks to the
-    secant steps after the hit (a hit threshold of half a pixel leaves the hit d / sin(angle) short: 26 px at
-    1 degree). The secant is capped at RM_REFINE_JUMP = 8 distances so it cannot jump through a bump; measured
-    with the defaults (3 steps): 16.8 px at 1 degree, 0.15 at 5, 0 from 10 (a cap of 16 gave 9.9 px at 1 degree
-    but let rays pass thin parts; 4 gave 21 and 1.5). Classic tracing runs out of its 128 steps at 1 degree. At
-    0.1 degree both budgets run out (H12 covers what then)."""
+    """All rays from 1 degree up hit with the defaults (211 steps at 1 degree, of 256); from 5 degrees up within the
+    depth target, thanks to the secant steps after the hit (a hit threshold of a fraction of a pixel leaves the hit
+    d / sin(angle) short: 26 px at 1 degree for half a pixel). The secant is capped at RM_REFINE_JUMP = 8 distances
+    so it cannot jump through a bump; measured with the defaults: 3.6 px at 1 degree, 0.03 at 5, 0 from 10.
+    Classic tracing runs out of its 128 steps at 1 degree. At 0.1 degree both budgets run out (H12 covers what
+    then)."""
     ours = grazing(ctx, scene, {})
     classic = grazing(ctx, scene, CLASSIC)
     for deg in GRAZING_DEG[1:]:
@@ -162,7 +163,7 @@ def test_h1_grazing_rays(ctx, scene):
         assert hit and not exhausted, (scene, deg, ours[deg])
         limit = "grazing_1deg_depth_px" if deg == 1.0 else "depth_p99_px"
         assert err < LIMITS[limit], (deg, ours[deg])
-    assert ours[0.1][3], "0.1 degrees needs more than 160 steps: the case is meant to exhaust the budget"
+    assert ours[0.1][3], "0.1 degrees needs more than 256 steps: the case is meant to exhaust the budget"
     assert not classic[1.0][0] and classic[1.0][3], classic[1.0]  # measured: exhausted at 128 steps, a hole
     for deg in GRAZING_DEG[2:]:
         assert classic[deg][0] and ours[deg][2] < classic[deg][2], (deg, ours[deg], classic[deg])
@@ -171,8 +172,9 @@ def test_h1_grazing_rays(ctx, scene):
 # ---- H2: silhouette near misses ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("camera", ["wide", "zoomed"])
 def test_h2_near_misses(ctx, camera):
-    """Rays passing a unit sphere at known clearances: no holes, and false hits only within the hit threshold
-    (RM_EPS_PIXELS = 0.5 footprints): silhouettes dilate by at most half a pixel."""
+    """Rays passing a unit sphere at known clearances: no holes, and false hits only close to the surface
+    (RM_EPS_PIXELS = 0.1 footprints): silhouettes dilate by a fraction of a pixel. Measured depth p99 7e-5 px
+    (wide), 0.62 px (zoomed)."""
     size = (160, 90)
     ro, ta, focal = ((0.0, 0.0, -5.0), (0.0, 0.0, 0.0), 2.5) if camera == "wide" else \
         ((0.0, 0.0, -5.0), (0.0, 1.02, 0.0), 60.0)  # zoomed: the top silhouette, 0.1 footprint per 2.4 rows
@@ -192,7 +194,6 @@ def test_h2_near_misses(ctx, camera):
     t_ref = ray_sphere(o, d, (0, 0, 0), 1.0)
     both = hit & ref_hit
     err = depth_error_px(t, t_ref, np.where(ref_hit, t_ref, 1.0) * 2.0 / (focal * size[1]), both)
-    print(camera, "false hits", int(false.sum()), "depth p99 px", percentile(err, 99), "max", err.max())
     assert percentile(err, 99) < LIMITS["depth_p99_px" if camera == "wide" else "silhouette_depth_p99_px"]
 
 
@@ -257,7 +258,7 @@ def test_h4_camera_inside(ctx, scene):
     assert percentile(err, 99) < LIMITS["depth_p99_px"], percentile(err, 99)
     n_ref = unit_gradient(twin, o + d * ref.t[:, None])
     # Away from the rooms' inner edges the normal points out of the solid, away from the camera; within a tap of
-    # an edge it may be the other wall's (8 of 5184 pixels in the box room).
+    # an edge it may be the other wall's (a few pixels in the box room).
     assert np.mean(np.sum(n * d, axis=1) > 0.0) > LIMITS["outward_normals"]
     # Within a pixel of the rooms' edges there is no single normal: judge the pixels whose reference normal
     # holds across the footprint.
@@ -292,8 +293,8 @@ NON_LIPSCHITZ = {
 @pytest.mark.parametrize("scene", list(NON_LIPSCHITZ))
 def test_h5_non_lipschitz_fields_need_a_step_scale(ctx, scene):
     """With RM_STEP_SCALE = 1 / L (L estimated by random pairs) no ray tunnels: no holes, no exhausted budget.
-    Displacement at scale 1 does tunnel. Depth p99 stays above the target (measured 7.7 px for displacement,
-    1.8 px for the twist): with a half-pixel threshold the ray stops on bumps it passes within half a pixel of."""
+    Displacement at scale 1 does tunnel (1.9 % holes). Depth p99 at 1 / L: measured 0.007 px (displacement), 0.002
+    (twist), 0.0003 (repetition)."""
     glsl, twin, box, ro, min_holes = NON_LIPSCHITZ[scene]
     size, ta, focal = (96, 54), ((0.5, 0.2, 0.0) if box is None else (0.0, 0.0, 0.0)), 2.5
     lipschitz = lipschitz_estimate(twin, *box) if box else 1.0
@@ -307,7 +308,6 @@ def test_h5_non_lipschitz_fields_need_a_step_scale(ctx, scene):
         hit, t, _, _, exhausted = flat(m)
         err = depth_error_px(t, ref.t, np.where(ref.hit, ref.t, 1.0) * 2.0 / (focal * size[1]), hit & ref.hit)
         found[scale] = (holes_pct(hit, ref.hit), bool(exhausted.any()), percentile(err, 50))
-    print(scene, "L", round(lipschitz, 3), found)
     holes, exhausted, depth_p50 = found[1.0 / lipschitz]
     assert holes <= LIMITS["holes_pct"] and not exhausted and depth_p50 < LIMITS["depth_p99_px"], found
     assert found[1.0][0] >= min_holes, found
@@ -339,8 +339,8 @@ def _far_scene(ctx, offset, relative):
 
 
 def test_h6_far_from_the_origin(ctx):
-    """Float32 resolves 8e-3 at 1e5. Measured depth p99: 0.159 px at the origin, 0.159 at 1e2, 0.186 at 1e4, 0.93
-    at 1e5 (and 3.9 % false hits instead of 1.3 %). The ulp floor of the hit threshold keeps every ray from
+    """Float32 resolves 8e-3 at 1e5. Measured depth p99: 1e-4 px at the origin, 3e-4 at 1e2, 0.025 at 1e4, 0.33
+    at 1e5 (and 3.9 % false hits instead of 0.15 %). The ulp floor of the hit threshold keeps every ray from
     stalling at any offset, and the same scene in camera-relative coordinates is as exact as at the origin."""
     found = {(s, rel): _far_scene(ctx, s, rel) for s in (0.0, 1e2, 1e4, 1e5) for rel in (False, True)}
     for (s, rel), v in found.items():
@@ -357,7 +357,7 @@ def test_h6_far_from_the_origin(ctx):
 def test_h7_large_itime_and_host_time_wrapping(ctx, wrap):
     """A sphere bobbing with sin(50 t) a day into a run, at a time where it moves fastest (sin(50 t) near 0):
     float32 resolves iTime to 7.8e-3 s there and 50 t to 0.5, so the phase is off by up to 0.25 rad and the sphere
-    by up to 0.12 units (measured depth p99 5.0 px, 0.15 % holes). frame.wrap_time (--time-wrap
+    by up to 0.12 units (measured depth p99 3.6 px, 0.62 % holes). frame.wrap_time (--time-wrap
     6.283185307179586: 2 pi is a period of sin(50 t)) uploads the time modulo the period, computed in double
     precision, and the image is right again."""
     size, ro, ta, focal = (96, 54), (0.0, 0.0, -4.0), (0.0, 0.0, 0.0), 2.5
@@ -373,7 +373,6 @@ def test_h7_large_itime_and_host_time_wrapping(ctx, wrap):
     if wrap:
         assert percentile(err, 99) < LIMITS["depth_p99_px"] and holes_pct(hit, ref_hit) <= LIMITS["holes_pct"]
     else:
-        print("H7 without wrapping: depth p99", percentile(err, 99), "holes", holes_pct(hit, ref_hit))
         assert percentile(err, 99) > LIMITS["unwrapped_depth_px"]
 
 
@@ -462,8 +461,8 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 # ---- H9: the normal epsilon -------------------------------------------------------------------------------------
 def test_h9_normal_epsilon_u_curve(ctx):
     """Normal error against the float64 gradient on a tilted rounded box is U-shaped in the tap distance h:
-    measured p95 67 degrees at h = 1e-7 (float32 noise), 0.25 at 1e-3, 9.5 at 1e-1 (curvature). The default
-    (0.02 pixel footprints, floored at 64 ulps of |p|) sits at the bottom: measured 0.26 degrees."""
+    measured p95 67 degrees at h = 1e-7 (float32 noise), 0.11 at 1e-3, 9.2 at 1e-1 (curvature). The default
+    (0.02 pixel footprints, floored at 64 ulps of |p|) sits at the bottom: measured 0.12 degrees."""
     rot = _rot_x(25.0) @ np.array([[math.cos(0.5), 0.0, math.sin(0.5)], [0.0, 1.0, 0.0],
                                    [-math.sin(0.5), 0.0, math.cos(0.5)]])
     cols = ", ".join(vec3(rot[:, j]) for j in range(3))
@@ -493,7 +492,7 @@ def test_h10_shadow_acne_and_leaks(ctx):
     """Hard shadows of a floating sphere on a floor under a grazing light (10 degrees), against the analytic answer,
     for shadow rays started at p + n * offset: acne (lit points in shadow) and leaks (shadowed points lit) over a
     sweep of the offset, and with rmShadowOrigin, which must have neither. Measured (acne %, leak %): offset 0:
-    (92, 0); 1e-5: (10.4, 6.4); 1e-4: (0.02, 0.66); 1e-3 to 1e-2: (0, 0); 1e-1: (1.0, 0.18). Pixels whose
+    (93, 0); 1e-5: (9.7, 6.4); 1e-4: (0, 0.65); 1e-3 to 1e-2: (0, 0); 1e-1: (1.0, 0.18). Pixels whose
     reference shadow ray passes within 0.01 of the sphere (the shadow's edge) are not judged."""
     size, ro, ta, focal = (96, 54), (0.0, 2.5, -3.5), (0.0, 0.3, 0.5), 2.5
     light = np.array([-math.cos(math.radians(10.0)), math.sin(math.radians(10.0)), -0.2])
@@ -526,7 +525,6 @@ def test_h10_shadow_acne_and_leaks(ctx):
             acne = 100.0 * np.count_nonzero(judged & lit_ref & ~lit) / judged.sum()
             leak = 100.0 * np.count_nonzero(judged & ~lit_ref & lit) / judged.sum()
             found[name] = (round(acne, 3), round(leak, 3))
-    print("H10 (acne %, leak %):", found)
     assert found["rmShadowOrigin"] == (0.0, 0.0), found
     assert judged.mean() > 0.8 and (~lit_ref & judged).mean() > 0.05
 
@@ -543,7 +541,7 @@ def test_h11_soft_shadow_banding(ctx):
     """The penumbra of a sphere on a floor at 8, 16 and 32 steps (of at most 1.0), against the continuous minimum
     of k * h / t (the classic shadow at 4000 steps of at most 0.005). Banding shows as roughness (mean |Laplacian|)
     above the reference's. Measured (mean |error|, roughness excess) at 16 steps: classic (0.0046, +0.0025),
-    improved (0.037, -0.014): the improved shadow has no bands but is a little darker, because it takes the
+    improved (0.037, -0.013): the improved shadow has no bands but is a little darker, because it takes the
     occluder's nearest point for a fixed point between samples and so estimates a closer approach. At 8 steps
     both are wrong (mean error 0.37): the budget does not reach the sphere. Where the reference is fully lit the
     improved shadow must be too (an earlier variant of its estimate turned surfaces black near the start)."""
@@ -580,10 +578,11 @@ def test_h12_step_budget_policies(ctx):
     """A low camera over a floor toward the horizon with a sphere, at a budget of 24 steps (grazing rays need
     more): the fraction of exhausted rays, and what each policy makes of them. Misses leave holes; 'last t' hits
     everything, at the wrong depth; the best candidate accepts a ray only where it came within RM_BEST_ACCEPT hit
-    thresholds of a surface. Measured (% of pixels): 26.8 % exhausted; miss: 9.6 holes, 0 false hits, 0.23 off
-    by more than a pixel in depth; last t: 0 holes, 15.8 false, 9.9 off in depth; best candidate: 1.4 holes, 0.9
-    false, 8.5 off in depth. The best candidate trades holes for depth error on grazing floor rays (its t is where
-    the ray came closest, short of the floor): shaded as floor, not as sky."""
+    thresholds of a surface. Measured (% of pixels): 35.9 % exhausted; miss: 18.4 holes, 0 false hits, 0.02 off
+    by more than a pixel in depth; last t: 0 holes, 15.8 false, 16.0 off in depth; best candidate: 10.7 holes, 0
+    false, 5.9 off in depth (accepting up to 20 thresholds instead of 4 made that 1.4, 0.9 and 15.3, but put hits
+    beside objects in the course scenes). The best candidate trades holes for depth error on grazing floor rays
+    (its t is where the ray came closest, short of the floor): shaded as floor, not as sky."""
     size, ro, ta, focal = (96, 54), (0.0, 0.4, -3.0), (0.0, 0.3, 0.0), 2.5
     glsl = "return min(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), sdSphere(p - vec3(0.4, 0.6, 1.0), 0.6));"
     o, d = pinhole_rays(size, ro, ta, focal)

@@ -4,9 +4,9 @@
 #ifndef RAYMARCH_CONFIG_GLSL
 #define RAYMARCH_CONFIG_GLSL
 
-// Step budget of one primary march.
+// Step budget of one primary march (a ray grazing a floor at 1 degree needs 211 at the default threshold).
 #ifndef RM_MAX_STEPS
-#define RM_MAX_STEPS 160
+#define RM_MAX_STEPS 256
 #endif
 // Ray interval searched by rmMarch (rmMarchRange takes its own).
 #ifndef RM_TMIN
@@ -21,9 +21,10 @@
 #define RM_OMEGA 1.2
 #endif
 // Hit test: |d| < RM_EPS_PIXELS pixel footprints at t, and never below RM_EPS_MIN or RM_EPS_ULPS ulps of |p|
-// (a smaller threshold cannot be resolved in float32 and would stall the ray).
+// (a smaller threshold cannot be resolved in float32 and would stall the ray). 0.1 was chosen by the sweep of
+// benchmarks/accuracy_sweep.py: 0.5 dilates silhouettes by half a pixel (depth and PSNR errors at every edge).
 #ifndef RM_EPS_PIXELS
-#define RM_EPS_PIXELS 0.5
+#define RM_EPS_PIXELS 0.1
 #endif
 #ifndef RM_EPS_MIN
 #define RM_EPS_MIN 1e-6
@@ -40,7 +41,8 @@
 #define RM_INSIDE 1
 #endif
 // What a march that runs out of steps returns: a miss, a hit at the last t, or the best candidate (the sample
-// with the smallest |d| per hit threshold, accepted when below RM_BEST_ACCEPT thresholds).
+// with the smallest |d| per hit threshold, accepted when below RM_BEST_ACCEPT thresholds). A generous acceptance
+// (20) put hits beside objects where grazing rays ran out of steps next to them.
 #define RM_BUDGET_MISS 0
 #define RM_BUDGET_LAST 1
 #define RM_BUDGET_BEST 2

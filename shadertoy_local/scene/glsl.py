@@ -255,6 +255,7 @@ def compile_scene(scene: Scene) -> str:
         "    if (h.hit) {",
         "        vec3 p = ro + rd * h.t;",
         "        vec3 n = rmNormal(p, h.t);",
+        "        if (h.inside) n = -n;   // seen from inside a solid: the wall faces the camera",
         *light_terms,
         "        col = sceneColor(p) * light;",
         "    }",
