@@ -4,7 +4,6 @@ scenes it cannot hold are refused with a clear error. Rendered on llvmpipe; the 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +11,7 @@ import pytest
 
 from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass
 from shadertoy_local.comparison import compare
-from shadertoy_local.scene import compile_scene, parse_scene_text
-from shadertoy_local.scene.course import course_scene_toml, slug
+from shadertoy_local.scene import compile_scene, load_scene, parse_scene_text
 from shadertoy_local.scene.generic import (
     SLOTS,
     GenericSceneRenderer,
@@ -24,7 +22,6 @@ from shadertoy_local.scene.generic import (
 from shadertoy_local.sdf.quat import qFromEulerDeg, qToMat3
 
 ROOT = Path(__file__).resolve().parent.parent
-COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
 
 # Thresholds, with what they measured (llvmpipe, 160x90, iTime 0 and 1.7, 13 course scenes + FEATURES, 2026-12-13).
 SIZE = (160, 90)
@@ -106,15 +103,15 @@ smooth = 0.02
 
 
 def course_scenes() -> list[tuple[str, object]]:
-    """The course scenes as scene files (converted as `scene import-course` does), fractal scenes left out:
-    the generic shader, like the course template's buffers, holds only spheres, boxes and tori."""
-    data = json.loads(COURSE_JSON.read_text(encoding="utf-8"))
+    """The course scenes of shaders/course/ (what `scene import-course` makes of the course data; a test in
+    test_course_scenes.py keeps them equal), fractal scenes and our own original left out: the generic shader,
+    like the course template's buffers, holds only spheres, boxes and tori."""
     out = []
-    for name, scene in data["scenes"].items():
-        if scene["settings"].get("mandelbulb") or scene["settings"].get("weirdScene"):
+    for path in sorted((ROOT / "shaders" / "course").glob("*.toml")):
+        if path.stem in ("fractal", "weird", "original"):
             continue
-        text = course_scene_toml(name, scene, data["_defaults"])
-        out.append((name, parse_scene_text(text, f"{slug(name)}.toml", fmt="toml")))
+        scene = load_scene(path)
+        out.append((scene.name, scene))
     return out
 
 

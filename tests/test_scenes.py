@@ -214,6 +214,7 @@ def test_compiled_file_renders_like_the_scene_file(tmp_path):
     assert np.isfinite(a).all() and np.array_equal(a, b)
 
 
+@pytest.mark.skipif(not COURSE_JSON.is_file(), reason="the course's scene list is not beside this checkout")
 def test_import_course_writes_a_scene_per_course_scene(tmp_path):
     written = import_course(COURSE_JSON, tmp_path)
     names = sorted(p.stem for p in written)
