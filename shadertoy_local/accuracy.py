@@ -20,6 +20,7 @@ import itertools
 import json
 import math
 import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -190,7 +191,7 @@ def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, stat
 
     project = as_project(target)
     image = project.image
-    text = image.source.text.replace("void mainImage(", "void shadertoyLocalProbedImage(", 1)
+    text = re.sub(r"\bvoid\s+mainImage\s*\(", "void shadertoyLocalProbedImage(", image.source.text, count=1)
     text += "\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(RM_PIXEL_ANGLE, 0.0, 0.0, 1.0); }\n"
     from .source import ShaderSource
 
@@ -214,7 +215,9 @@ def measure(probe: MarchProbe, ref: Reference) -> dict[str, Any]:
     footprint_test = np.where(hit, t, 1.0) * ref.pixel_angle
     both = hit & ref.hit
     depth = depth_error_px(t, ref.t, footprint_ref, both)
-    normals = normal_error_deg(probe.normal.astype(float), ref.normal, both)
+    # Pixels where either side computed no normal (a shader that never calls rmNormal) are not judged.
+    has_normals = (np.linalg.norm(probe.normal, axis=-1) > 0.5) & (np.linalg.norm(ref.normal, axis=-1) > 0.5)
+    normals = normal_error_deg(probe.normal.astype(float), ref.normal, both & has_normals)
     colour = np.clip(np.nan_to_num(probe.color, nan=0.0), 0.0, 1.0)
     ref_colour = np.clip(ref.color, 0.0, 1.0)
     mse = float(np.mean((colour - ref_colour) ** 2))

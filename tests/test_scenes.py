@@ -114,6 +114,14 @@ def test_errors_name_the_file_line_and_field(tmp_path, text, line, needle):
     assert "\n" not in message
 
 
+def test_an_empty_table_turns_a_feature_on():
+    scene = parse_scene_text('[floor]\n[outline]\n[[objects]]\nshape = "sphere"\nargs = [1.0]\n', "s.toml", fmt="toml")
+    assert scene.floor.enabled and scene.outline.enabled
+    off = parse_scene_text('[floor]\nenabled = false\n[[objects]]\nshape = "sphere"\nargs = [1.0]\n', "s.toml",
+                           fmt="toml")
+    assert not off.floor.enabled and not off.outline.enabled
+
+
 def test_json_scenes_and_their_errors(tmp_path):
     good = {"camera": {"position": [0, 1, -5]}, "objects": [{"shape": "sphere", "args": [1.0],
                                                                 "position": [0, 1, 0]}]}

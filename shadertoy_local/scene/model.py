@@ -361,7 +361,7 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
               k.number("ambient", Sky.ambient, minimum=0.0))
     k.done()
     f = top.table("floor")
-    floor = Floor(f.boolean("enabled", bool(f.data)), f.number("height", 0.0), f.color("color", Floor.color))
+    floor = Floor(f.boolean("enabled", top.has("floor")), f.number("height", 0.0), f.color("color", Floor.color))
     f.done()
     sh = top.table("shadows")
     shadows = Shadows(sh.boolean("enabled", True), sh.choice("kind", SHADOW_KINDS, "soft"),
@@ -381,7 +381,7 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
                   m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0))
     m.done()
     o = top.table("outline")
-    outline = Outline(o.boolean("enabled", bool(o.data)), o.number("width", 0.05, above=0.0),
+    outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05, above=0.0),
                       o.color("color", (0.0, 0.0, 0.0)))
     o.done()
     out = top.table("output")
