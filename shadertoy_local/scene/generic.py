@@ -230,6 +230,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
     if (h.hit) {
         vec3 p = ro + rd * h.t;
         vec3 n = rmNormal(p, h.t);
+        if (h.inside) n = -n;   // as glsl.py: seen from inside a solid, the wall faces the camera
         float sun = rmLambert(n, uSunDirection);
         if (uShadows == 1) {
             sun = sun * rmSoftShadow(rmShadowOrigin(p, n, h.t), uSunDirection, uShadowTmin, uShadowTmax, uShadowK);
