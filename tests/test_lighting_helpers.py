@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gl_eval import gl_evaluate
 
-from shadertoy_local import ShaderSource, assemble_image_pass
-from shadertoy_local.renderer import compile_program
 from shadertoy_local.sdf.trace import ray_box, ray_plane, ray_sphere
 
 W, H = 128, 80
@@ -18,37 +17,25 @@ float map(vec3 p) { return length(p) - 1.0; }
 uniform highp sampler2D uA;
 uniform highp sampler2D uB;
 uniform highp sampler2D uC;
+uniform int uCase;
+vec4 evalCase(vec4 a, vec4 b, vec4 k)
+{
+%s
+    return vec4(0.0);
+}
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {
     ivec2 c = ivec2(fragCoord);
-    vec4 a = texelFetch(uA, c, 0), b = texelFetch(uB, c, 0), k = texelFetch(uC, c, 0);
-    fragColor = vec4(%s, 1.0);
+    fragColor = evalCase(texelFetch(uA, c, 0), texelFetch(uB, c, 0), texelFetch(uC, c, 0));
 }
 """
 
 
 def evaluate(ctx, expression: str, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """expression (a vec3 of a, b, k) at every texel; returns (N, 3) float64."""
-    prog = compile_program(ctx, assemble_image_pass(ShaderSource(SHADER % expression)))
-    textures = [ctx.texture((W, H), 4, data=np.ascontiguousarray(x, np.float32).tobytes(), dtype="f4")
-                for x in (a, b, c)]
-    target = ctx.texture((W, H), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    vao = ctx.vertex_array(prog, [])
-    try:
-        for unit, (name, tex) in enumerate(zip(("uA", "uB", "uC"), textures, strict=True)):
-            tex.use(location=unit)
-            if name in prog:
-                prog[name].value = unit
-        fbo.use()
-        ctx.viewport = (0, 0, W, H)
-        vao.render(mode=4, vertices=3)
-        out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4)[:, :3]
-    finally:
-        ctx.detect_framebuffer(0).use()
-        for r in (vao, fbo, target, prog, *textures):
-            r.release()
-    return out.astype(np.float64)
+    out = gl_evaluate(ctx, SHADER, [("case", f"vec4({expression}, 1.0)")], {"case": (a, b, c)}, size=(W, H),
+                      versions=("300es",))
+    return out[("300es", "case")][:, :3].astype(np.float64)
 
 
 def unit(v):

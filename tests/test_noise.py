@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gl_eval import gl_evaluate
 
 from shadertoy_local import ShaderSource
 from shadertoy_local.renderer import compile_program
@@ -45,43 +46,6 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
     fragColor = evalCase(texelFetch(uA, ij, 0), texelFetch(uB, ij, 0));
 }
 """
-
-
-def gl_evaluate(ctx, shader: str, cases: list[tuple[str, str]], inputs: dict[str, tuple[np.ndarray, np.ndarray]]):
-    """{(glsl_version, label): (N, 4) float32} for cases (label, GLSL expression in a and b returning vec4)."""
-    body = "\n".join(f"    if (uCase == {i}) return {expr};  // {label}" for i, (label, expr) in enumerate(cases))
-    _ = ctx.error
-    textures = [ctx.texture((W, H), 4, dtype="f4") for _ in range(2)]
-    target = ctx.texture((W, H), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    out: dict = {}
-    try:
-        for version in ("300es", "330"):
-            prog = compile_program(ctx, assemble_pass("buffer", ShaderSource(shader % body), glsl_version=version))
-            vao = ctx.vertex_array(prog, [])
-            try:
-                for unit, (tex, name) in enumerate(zip(textures, ("uA", "uB"), strict=True)):
-                    tex.use(location=unit)
-                    prog[name].value = unit
-                fbo.use()
-                ctx.viewport = (0, 0, W, H)
-                for i, (label, _expr) in enumerate(cases):
-                    for tex, data in zip(textures, inputs[label], strict=True):
-                        tex.write(np.ascontiguousarray(data, dtype=np.float32).tobytes())
-                    prog["uCase"].value = i
-                    vao.render(mode=4, vertices=3)  # 4 = TRIANGLES
-                    out[(version, label)] = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(N, 4)
-            finally:
-                vao.release()
-                prog.release()
-    finally:
-        ctx.detect_framebuffer(0).use()  # never leave moderngl bound to a framebuffer about to be deleted
-        fbo.release()
-        target.release()
-        for tex in textures:
-            tex.release()
-    assert ctx.error == "GL_NO_ERROR"
-    return out
 
 
 RNG = np.random.default_rng(20261214)

@@ -1,0 +1,57 @@
+"""GLSL expressions evaluated per texel on the real renderer: the harness the library tests share.
+
+A case is (label, GLSL expression returning vec4); its inputs are float RGBA arrays of shape (N, 4), one per
+sampler uA, uB, uC, ... of the shader template, which holds `%s` where the cases go (as `if (uCase == i) return
+...;` lines). The pass is a buffer pass, so all four output channels come back unclamped."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shadertoy_local import ShaderSource
+from shadertoy_local.renderer import compile_program
+from shadertoy_local.source import assemble_pass
+
+SAMPLERS = ("uA", "uB", "uC", "uD")
+
+
+def gl_evaluate(ctx, shader: str, cases: list[tuple[str, str]], inputs: dict[str, tuple[np.ndarray, ...]], *,
+                size: tuple[int, int] = (128, 80), versions: tuple[str, ...] = ("300es", "330")) -> dict:
+    """{(glsl_version, label): (N, 4) float32} for every case, N = width * height."""
+    w, h = size
+    body = "\n".join(f"    if (uCase == {i}) return {expr};  // {label}" for i, (label, expr) in enumerate(cases))
+    count = max(len(v) for v in inputs.values())
+    _ = ctx.error
+    textures = [ctx.texture((w, h), 4, dtype="f4") for _ in range(count)]
+    target = ctx.texture((w, h), 4, dtype="f4")
+    fbo = ctx.framebuffer(color_attachments=[target])
+    out: dict = {}
+    try:
+        for version in versions:
+            prog = compile_program(ctx, assemble_pass("buffer", ShaderSource(shader % body), glsl_version=version))
+            vao = ctx.vertex_array(prog, [])
+            try:
+                for unit, (tex, name) in enumerate(zip(textures, SAMPLERS, strict=False)):
+                    tex.use(location=unit)
+                    if name in prog:
+                        prog[name].value = unit
+                fbo.use()
+                ctx.viewport = (0, 0, w, h)
+                for i, (label, _expr) in enumerate(cases):
+                    for tex, data in zip(textures, inputs[label], strict=False):
+                        tex.write(np.ascontiguousarray(data, dtype=np.float32).tobytes())
+                    prog["uCase"].value = i
+                    vao.render(mode=4, vertices=3)  # 4 = TRIANGLES
+                    out[(version, label)] = np.frombuffer(fbo.read(components=4, dtype="f4"),
+                                                          np.float32).reshape(w * h, 4)
+            finally:
+                vao.release()
+                prog.release()
+    finally:
+        ctx.detect_framebuffer(0).use()  # never leave moderngl bound to a framebuffer about to be deleted
+        fbo.release()
+        target.release()
+        for tex in textures:
+            tex.release()
+    assert ctx.error == "GL_NO_ERROR"
+    return out
