@@ -160,16 +160,13 @@ def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: mo
         return Reference("self-reference", extreme.hit, np.where(extreme.hit, extreme.t, np.inf).astype(float),
                          extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle)
     from .scene import load_scene, scene_distance
-    from .sdf.camera import rayDirection, setCamera
+    from .sdf.camera import pixel_rays
     from .sdf.trace import gradient, reference_march
 
     scene = load_scene(target)
     w, h = size
-    xs, ys = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
-    frag = np.stack([xs, ys], axis=-1).reshape(-1, 2)
-    cam = setCamera(scene.camera.position, scene.camera.target, math.radians(scene.camera.roll))
-    rd = rayDirection(cam, frag, (w, h), scene.camera.focal_length)
-    ro = np.broadcast_to(np.asarray(scene.camera.position, float), rd.shape).copy()
+    ro, rd = pixel_rays(size, scene.camera.position, scene.camera.target, scene.camera.focal_length,
+                        math.radians(scene.camera.roll))
     f = scene_distance(scene)
 
     def at_time(p: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ import shadertoy_local.sdf as sdf
 from shadertoy_local.frame import FrameState, wrap_time
 from shadertoy_local.metrics import depth_error_px, false_hits_pct, holes_pct, normal_error_deg, percentile
 from shadertoy_local.probe import MarchProbe, probe_march
+from shadertoy_local.sdf.camera import pixel_rays
 from shadertoy_local.sdf.trace import (
     gradient,
     lipschitz_estimate,
@@ -83,19 +84,8 @@ PINHOLE = """vec2 uv = (2.0 * fragCoord - iResolution.xy) / iResolution.y;
 
 
 def pinhole_rays(size, ro, ta, focal):
-    w, h = size
-    x = np.arange(w) + 0.5
-    y = h - np.arange(h) - 0.5  # row 0 is the top row: fragCoord.y = h - 0.5
-    fx, fy = np.meshgrid(x, y)
-    uv = np.stack([(2 * fx - w) / h, (2 * fy - h) / h], axis=-1).reshape(-1, 2)
-    ro, ta = np.asarray(ro, float), np.asarray(ta, float)
-    cw = (ta - ro) / np.linalg.norm(ta - ro)
-    cu = np.cross(cw, [0.0, 1.0, 0.0])
-    cu /= np.linalg.norm(cu)
-    cv = np.cross(cu, cw)
-    rd = uv[:, :1] * cu + uv[:, 1:] * cv + focal * cw
-    rd /= np.linalg.norm(rd, axis=1, keepdims=True)
-    return np.broadcast_to(ro, rd.shape).copy(), rd
+    """The float64 twin of PINHOLE's rays (setCamera with no roll), row 0 the top row."""
+    return pixel_rays(size, ro, ta, focal)
 
 
 def unit_gradient(f, p, h=None):

@@ -27,6 +27,7 @@ from shadertoy_local import ShaderSource, assemble_image_pass
 from shadertoy_local.metrics import holes_pct
 from shadertoy_local.probe import probe_march
 from shadertoy_local.renderer import compile_program
+from shadertoy_local.sdf.camera import pixel_rays
 from shadertoy_local.sdf.trace import gradient, reference_march
 
 W, H = 128, 80  # 10,240 points
@@ -442,20 +443,6 @@ SCENES = {   # map, twin, camera position, target
 }
 
 
-def pinhole_rays(size, ro, ta, focal):
-    w, h = size
-    fx, fy = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
-    uv = np.stack([(2 * fx - w) / h, (2 * fy - h) / h], axis=-1).reshape(-1, 2)
-    ro, ta = np.asarray(ro, float), np.asarray(ta, float)
-    cw = (ta - ro) / np.linalg.norm(ta - ro)
-    cu = np.cross(cw, [0.0, 1.0, 0.0])
-    cu /= np.linalg.norm(cu)
-    cv = np.cross(cu, cw)
-    rd = uv[:, :1] * cu + uv[:, 1:] * cv + focal * cw
-    rd /= np.linalg.norm(rd, axis=1, keepdims=True)
-    return np.broadcast_to(ro, rd.shape).copy(), rd
-
-
 @pytest.mark.parametrize("scene", list(SCENES))
 def test_marching_needs_no_step_scale(ctx, scene):
     """At RM_STEP_SCALE 1 no ray misses what the float64 reference (steps of d / 2) hits, and, without the secant
@@ -465,7 +452,7 @@ def test_marching_needs_no_step_scale(ctx, scene):
     (at most 11 px); that is the refinement's doing, not the estimates'."""
     glsl, twin, ro, ta = SCENES[scene]
     size, focal = (64, 36), 2.0
-    o, d = pinhole_rays(size, ro, ta, focal)
+    o, d = pixel_rays(size, ro, ta, focal)
     ref = reference_march(twin, o, d, tmax=20.0, lipschitz=2.0)
     assert not ref.exhausted.any() and ref.hit.mean() > 0.1
     footprint = np.where(ref.hit, ref.t, 1.0) * 2.0 / (focal * size[1])

@@ -12,7 +12,7 @@ Example:
     array([1.])
 """
 
-from .camera import cameraPixelAngle, orbitAngles, orbitCamera, orbitPosition, rayDirection, setCamera
+from .camera import cameraPixelAngle, orbitAngles, orbitCamera, orbitPosition, pixel_rays, rayDirection, setCamera
 from .domain import (
     bend_lipschitz,
     opCheapBend,
@@ -145,6 +145,7 @@ __all__ = [
     "orbitCamera",
     "orbitPosition",
     "pcgHash",
+    "pixel_rays",
     "qConjugate",
     "qFromAxisAngle",
     "qFromEuler",

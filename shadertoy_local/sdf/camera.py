@@ -104,3 +104,13 @@ def orbitPosition(ta: ArrayLike, dist: ArrayLike, angles: ArrayLike) -> Array:
 def orbitCamera(ta: ArrayLike, dist: ArrayLike, mouse: ArrayLike, res: ArrayLike) -> Array:
     """The eye of the mouse-driven orbit around ta (then setCamera(ro, ta, 0.0))."""
     return orbitPosition(ta, dist, orbitAngles(mouse, res))
+
+
+def pixel_rays(size: tuple[int, int], ro: ArrayLike, ta: ArrayLike, fl: float, cr: float = 0.0) -> tuple[Array, Array]:
+    """(origins, unit directions), each (w * h, 3), of the rays through every pixel centre of a w x h image for
+    setCamera(ro, ta, cr) and rayDirection(..., fl): row 0 is the top row, as images read back from the renderer."""
+    w, h = size
+    xs, ys = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
+    frag = np.stack([xs, ys], axis=-1).reshape(-1, 2)
+    rd = rayDirection(setCamera(ro, ta, cr), frag, (w, h), fl)
+    return np.broadcast_to(np.asarray(ro, dtype=np.float64), rd.shape).copy(), rd
