@@ -66,30 +66,24 @@ uniform vec4 iDate;
 uniform float iSampleRate;
 uniform vec3 iChannelResolution[4];"""
 
+# The image and buffer mains differ only in what they keep of the colour: the image forces alpha to 1.
+# SHADERTOY_ENTRY lets a library wrap the user's mainImage (see the module doc).
+_MAIN_IMAGE_HOST = """\
+out vec4 shadertoy_FragColor;
+void main() {
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+#ifdef SHADERTOY_ENTRY
+    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
+#else
+    mainImage(color, gl_FragCoord.xy);
+#endif
+    shadertoy_FragColor = %s;
+}"""
+
 # Host main() of each pass kind; it follows the user's code. Names with the shadertoy_ prefix are the host's.
 HOST_MAINS = {
-    "image": """\
-out vec4 shadertoy_FragColor;
-void main() {
-    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
-#ifdef SHADERTOY_ENTRY
-    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
-#else
-    mainImage(color, gl_FragCoord.xy);
-#endif
-    shadertoy_FragColor = vec4(color.rgb, 1.0);
-}""",
-    "buffer": """\
-out vec4 shadertoy_FragColor;
-void main() {
-    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
-#ifdef SHADERTOY_ENTRY
-    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
-#else
-    mainImage(color, gl_FragCoord.xy);
-#endif
-    shadertoy_FragColor = color;
-}""",
+    "image": _MAIN_IMAGE_HOST % "vec4(color.rgb, 1.0)",
+    "buffer": _MAIN_IMAGE_HOST % "color",
     # Corners of the face being drawn: top-left, top-right, bottom-right, bottom-left in the player's order;
     # the player's top-left is the face's first texel, which is fragCoord (0, 0) of the face's framebuffer.
     "cubemap": """\
