@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import statistics
 import sys
 import time
@@ -31,9 +30,9 @@ SWEEP = ("eps=0.05,0.1,0.25,0.5", "omega=1.0,1.2,1.5")
 
 
 def library_defaults() -> dict[str, str]:
-    text = (ROOT / "shaders" / "raymarch" / "config.glsl").read_text()
-    names = ("RM_MAX_STEPS", "RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA", "RM_STEP_SCALE")
-    return {n: re.search(rf"^#define {n} (\S+)\s*$", text, re.M).group(1) for n in names}  # type: ignore[union-attr]
+    from shadertoy_local.scene.catalog import march_defaults
+
+    return march_defaults(("RM_MAX_STEPS", "RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA", "RM_STEP_SCALE"))
 
 
 def main() -> int:

@@ -90,5 +90,18 @@ def library_file(name: str) -> str:
     raise KeyError(name)
 
 
+def march_defaults(names: tuple[str, ...]) -> dict[str, str]:
+    """The default values of raymarch/config.glsl's settings (`#define NAME value` under its `#ifndef`), read from
+    the file so nothing that needs them can drift from the library."""
+    text = (bundled_shader_dir() / "raymarch" / "config.glsl").read_text(encoding="utf-8")
+    out = {}
+    for name in names:
+        match = re.search(rf"^#define {name} (\S+)\s*$", text, re.M)
+        if match is None:
+            raise KeyError(f"raymarch/config.glsl has no default for {name}")
+        out[name] = match.group(1)
+    return out
+
+
 def shaders_dir() -> Path:
     return bundled_shader_dir()

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..source import bundled_shader_dir
+from .catalog import march_defaults
 from .glsl import FAR, normalize
 from .model import OPS, Scene, SceneObject
 
@@ -265,15 +266,8 @@ def _glsl_float(x: float) -> str:
 @lru_cache(maxsize=1)
 def library_defaults() -> dict[str, float]:
     """The march defaults of raymarch/config.glsl that a compiled scene keeps when it sets nothing
-    (RM_EPS_PIXELS, RM_EPS_MIN, RM_OMEGA), read from the file so the two shaders cannot drift apart."""
-    text = (bundled_shader_dir() / "raymarch" / "config.glsl").read_text(encoding="utf-8")
-    out = {}
-    for name in ("RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA"):
-        match = re.search(rf"^#define {name} (\S+)\s*$", text, re.M)
-        if match is None:  # pragma: no cover - the library changed shape
-            raise RuntimeError(f"raymarch/config.glsl: no default for {name}")
-        out[name] = float(match.group(1))
-    return out
+    (RM_EPS_PIXELS, RM_EPS_MIN, RM_OMEGA)."""
+    return {k: float(v) for k, v in march_defaults(("RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA")).items()}
 
 
 def euler_degrees(quaternion: tuple[float, float, float, float]) -> tuple[float, float, float]:
