@@ -34,7 +34,9 @@ float rmAO(vec3 p, vec3 n)
         weight *= RM_AO_FALLOFF;
     }
     float ao = clamp(1.0 - RM_AO_STRENGTH * occ, 0.0, 1.0);
+#ifdef RM_DEBUG
     if (rmPrimaryAO < 0.0) rmPrimaryAO = ao;
+#endif
     return ao;
 }
 

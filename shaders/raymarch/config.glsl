@@ -70,14 +70,17 @@ vec2 map(vec3 p);
 float map(vec3 p);
 #endif
 
-// Counters for the debug views and accuracy harnesses: map() evaluations in this pixel, by the library.
+// Counters for the debug views and accuracy harnesses: map() evaluations in this pixel, by the library (counted
+// only with RM_DEBUG defined, so an ordinary render does no bookkeeping per step).
 int rmEvals = 0;
 float rmLastMaterial = 0.0;
 
 // map() as the library calls it: counted, and reduced to the distance.
 float rmMap(vec3 p)
 {
+#ifdef RM_DEBUG
     rmEvals++;
+#endif
 #ifdef RM_MATERIAL
     vec2 dm = map(p);
     rmLastMaterial = dm.y;

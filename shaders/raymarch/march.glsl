@@ -18,7 +18,7 @@ struct RMHit {
     float closest;    // the smallest map() the march saw (scene units): how near a miss came (outlines)
 };
 
-// The first march of a pixel, kept for the debug views (debug.glsl).
+// The first march of a pixel, kept for the debug views (debug.glsl) when RM_DEBUG is defined.
 RMHit rmPrimary = RMHit(false, 0.0, 0, 0.0, false, false, 0.0, 1e30);
 bool rmHasPrimary = false;
 
@@ -138,10 +138,12 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
     } else if (!res.hit) {
         res.t = t;
     }
+#ifdef RM_DEBUG
     if (!rmHasPrimary) {
         rmPrimary = res;
         rmHasPrimary = true;
     }
+#endif
     return res;
 }
 

@@ -24,7 +24,7 @@
 #define RM_NORMAL_EPS_ULPS 64.0
 #endif
 
-// The first normal of a pixel, kept for the debug views.
+// The first normal of a pixel, kept for the debug views when RM_DEBUG is defined.
 vec3 rmPrimaryNormal = vec3(0.0);
 bool rmHasNormal = false;
 
@@ -59,10 +59,12 @@ vec3 rmNormalAt(vec3 p, float h)
 vec3 rmNormal(vec3 p, float t)
 {
     vec3 n = rmNormalAt(p, rmNormalEps(p, t));
+#ifdef RM_DEBUG
     if (!rmHasNormal) {
         rmPrimaryNormal = n;
         rmHasNormal = true;
     }
+#endif
     return n;
 }
 
