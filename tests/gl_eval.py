@@ -1,8 +1,9 @@
 """GLSL expressions evaluated per texel on the real renderer: the harness the library tests share.
 
-A case is (label, GLSL expression returning vec4); its inputs are float RGBA arrays of shape (N, 4), one per
-sampler uA, uB, uC, ... of the shader template, which holds `%s` where the cases go (as `if (uCase == i) return
-...;` lines). The pass is a buffer pass, so all four output channels come back unclamped."""
+A case is (label, GLSL expression returning vec4), or with statements=True a block of statements that returns one;
+its inputs are float RGBA arrays of shape (N, 4), one per sampler uA, uB, uC, ... of the shader template, which
+holds `%s` where the cases go (as `if (uCase == i) ...` lines). The pass is a buffer pass, so all four output
+channels come back unclamped."""
 
 from __future__ import annotations
 
@@ -16,10 +17,13 @@ SAMPLERS = ("uA", "uB", "uC", "uD")
 
 
 def gl_evaluate(ctx, shader: str, cases: list[tuple[str, str]], inputs: dict[str, tuple[np.ndarray, ...]], *,
-                size: tuple[int, int] = (128, 80), versions: tuple[str, ...] = ("300es", "330")) -> dict:
+                size: tuple[int, int] = (128, 80), versions: tuple[str, ...] = ("300es", "330"),
+                statements: bool = False) -> dict:
     """{(glsl_version, label): (N, 4) float32} for every case, N = width * height."""
     w, h = size
-    body = "\n".join(f"    if (uCase == {i}) return {expr};  // {label}" for i, (label, expr) in enumerate(cases))
+    form = ("    if (uCase == {i}) {{ {code} }}  // {label}" if statements
+            else "    if (uCase == {i}) return {code};  // {label}")
+    body = "\n".join(form.format(i=i, code=code, label=label) for i, (label, code) in enumerate(cases))
     count = max(len(v) for v in inputs.values())
     _ = ctx.error
     textures = [ctx.texture((w, h), 4, dtype="f4") for _ in range(count)]

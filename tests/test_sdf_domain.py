@@ -19,11 +19,10 @@ import math
 
 import numpy as np
 import pytest
+from gl_eval import gl_evaluate
 from test_sdf_library import H, W, glsl_literal, nearest_sample_distance, random_points, zero_set_samples
 
 import shadertoy_local.sdf as sdf
-from shadertoy_local import ShaderSource, assemble_image_pass
-from shadertoy_local.renderer import compile_program
 
 # Thresholds, in one place, with the values measured on llvmpipe (LLVM 15) / in float64 next to them.
 TOL = 1e-6  # GLSL vs twin, per component, times (1 + |p|); measured worst 1.5e-7 (opScale's distance)
@@ -141,9 +140,8 @@ def _mat_tie(p: np.ndarray, subtraction: bool = False) -> np.ndarray:
 
 
 SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uPoints;
+uniform highp sampler2D uA;
 uniform int uCase;
-uniform int uPart;  // the image pass forces alpha to 1.0: w comes out in a second render, as x
 vec4 evalCase(vec3 p)
 {
 %s
@@ -151,9 +149,7 @@ vec4 evalCase(vec3 p)
 }
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {
-    vec3 p = texelFetch(uPoints, ivec2(fragCoord), 0).xyz;
-    vec4 v = evalCase(p);
-    fragColor = (uPart == 0) ? v : vec4(v.w, 0.0, 0.0, 1.0);
+    fragColor = evalCase(texelFetch(uA, ivec2(fragCoord), 0).xyz);
 }
 """
 
@@ -161,42 +157,11 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 @pytest.fixture(scope="module")
 def gl_vec4(session_ctx):
     """{(glsl_version, label): float32 (N, 4) results} for every case, all at the same 10,240 points."""
-    ctx = session_ctx
-    _ = ctx.error
-    body = "\n".join(f"    if (uCase == {i}) {{ {code} }}  // {label}" for i, (label, code, *_r) in enumerate(GL_CASES))
     pts = random_points(W * H)
-    tex = ctx.texture((W, H), 4, dtype="f4")
-    tex.write(np.concatenate([pts, np.ones((len(pts), 1), np.float32)], axis=1).tobytes())
-    target = ctx.texture((W, H), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    out: dict = {}
-    try:
-        for version in ("300es", "330"):
-            prog = compile_program(ctx, assemble_image_pass(ShaderSource(SHADER % body), glsl_version=version))
-            vao = ctx.vertex_array(prog, [])
-            try:
-                tex.use(location=0)
-                prog["uPoints"].value = 0
-                fbo.use()
-                ctx.viewport = (0, 0, W, H)
-                for i, (label, *_r) in enumerate(GL_CASES):
-                    prog["uCase"].value = i
-                    parts = []
-                    for part in (0, 1):
-                        prog["uPart"].value = part
-                        vao.render(mode=4, vertices=3)  # 4 = TRIANGLES
-                        parts.append(np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(-1, 4))
-                    out[(version, label)] = np.concatenate([parts[0][:, :3], parts[1][:, :1]], axis=1)
-            finally:
-                vao.release()
-                prog.release()
-    finally:
-        ctx.detect_framebuffer(0).use()  # never leave moderngl a deleted framebuffer to re-bind
-        fbo.release()
-        target.release()
-        tex.release()
-    assert ctx.error == "GL_NO_ERROR"
-    return pts, out
+    points = np.concatenate([pts, np.ones((len(pts), 1), np.float32)], axis=1)
+    cases = [(label, code) for label, code, *_r in GL_CASES]
+    return pts, gl_evaluate(session_ctx, SHADER, cases, {label: (points,) for label, _ in cases}, size=(W, H),
+                            statements=True)
 
 
 @pytest.mark.parametrize("version", ["300es", "330"])

@@ -21,12 +21,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gl_eval import gl_evaluate
 
 import shadertoy_local.sdf as sdf
-from shadertoy_local import ShaderSource, assemble_image_pass
 from shadertoy_local.metrics import holes_pct
 from shadertoy_local.probe import probe_march
-from shadertoy_local.renderer import compile_program
 from shadertoy_local.sdf.camera import pixel_rays
 from shadertoy_local.sdf.trace import gradient, reference_march
 
@@ -173,55 +172,38 @@ def special_points() -> np.ndarray:
 
 
 SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uPoints;
+uniform highp sampler2D uA;
 uniform int uCase;
+vec4 evalCase(vec3 p)
+{
+%s
+    return vec4(0.0);
+}
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {
-    vec3 p = texelFetch(uPoints, ivec2(fragCoord), 0).xyz;
-    if (uCase == 0) fragColor = vec4(sdMandelbulb(p), mandelbulbTrap(p), mod(p.x, 1.0), 1.0);
-    else fragColor = vec4(sdApollonian(p), apollonianTrap(p), mod(p.x, 1.0), 1.0);
+    fragColor = evalCase(texelFetch(uA, ivec2(fragCoord), 0).xyz);
 }
 """
+EXPRESSIONS = {"bulb": "vec4(sdMandelbulb(p), mandelbulbTrap(p), mod(p.x, 1.0), 1.0)",
+               "apollonian": "vec4(sdApollonian(p), apollonianTrap(p), mod(p.x, 1.0), 1.0)"}
 
 
 @pytest.fixture(scope="module")
 def gl_results(session_ctx):
     """{(glsl_version, fractal, point set): (float32 points, (N, 3) float32: distance, trap, mod(p.x, 1))}."""
-    ctx = session_ctx
-    _ = ctx.error
     sets = {"bulb": case_points("bulb"), "apollonian": case_points("apollonian"), "special": special_points()}
-    tex = ctx.texture((W, H), 4, dtype="f4")
-    target = ctx.texture((W, H), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    out: dict = {}
-    try:
-        for version in ("300es", "330"):
-            prog = compile_program(ctx, assemble_image_pass(ShaderSource(SHADER), glsl_version=version))
-            vao = ctx.vertex_array(prog, [])
-            try:
-                tex.use(location=0)
-                prog["uPoints"].value = 0
-                fbo.use()
-                ctx.viewport = (0, 0, W, H)
-                for case, fractal in enumerate(("bulb", "apollonian")):
-                    for label in (fractal, "special"):
-                        pts = sets[label]
-                        full = np.zeros((W * H, 4), np.float32)
-                        full[: len(pts), :3] = pts
-                        tex.write(full.tobytes())
-                        prog["uCase"].value = case
-                        vao.render(mode=4, vertices=3)  # 4 = TRIANGLES
-                        data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-                        out[(version, fractal, label)] = (pts, data.reshape(-1, 4)[: len(pts), :3].copy())
-            finally:
-                vao.release()
-                prog.release()
-    finally:
-        ctx.detect_framebuffer(0).use()
-        fbo.release()
-        target.release()
-        tex.release()
-    assert ctx.error == "GL_NO_ERROR"
+    cases, inputs = [], {}
+    for fractal in ("bulb", "apollonian"):
+        for label in (fractal, "special"):
+            full = np.zeros((W * H, 4), np.float32)
+            full[: len(sets[label]), :3] = sets[label]
+            cases.append((f"{fractal}/{label}", EXPRESSIONS[fractal]))
+            inputs[f"{fractal}/{label}"] = (full,)
+    values = gl_evaluate(session_ctx, SHADER, cases, inputs, size=(W, H))
+    out = {}
+    for (version, key), v in values.items():
+        fractal, label = key.split("/")
+        out[(version, fractal, label)] = (sets[label], v[: len(sets[label]), :3].copy())
     return out
 
 

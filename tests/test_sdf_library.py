@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gl_eval import gl_evaluate
 
 import shadertoy_local.sdf as sdf
 from shadertoy_local import ShaderSource, assemble_image_pass
@@ -103,7 +104,7 @@ def twin(name: str, args: tuple, kind: str, p: np.ndarray) -> np.ndarray:
 
 
 SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uPoints;
+uniform highp sampler2D uA;
 uniform int uCase;
 float evalCase(vec3 p)
 {
@@ -112,11 +113,10 @@ float evalCase(vec3 p)
 }
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {
-    vec3 p = texelFetch(uPoints, ivec2(fragCoord), 0).xyz;
+    vec3 p = texelFetch(uA, ivec2(fragCoord), 0).xyz;
     fragColor = vec4(evalCase(p), 0.0, 0.0, 1.0);
 }
 """
-
 
 def random_points(n: int, seed: int = 20261213) -> np.ndarray:
     rng = np.random.default_rng(seed)
@@ -141,43 +141,12 @@ def case_points(case: tuple[str, str, tuple, str]) -> np.ndarray:
 @pytest.fixture(scope="module")
 def gl_results(session_ctx):
     """{(glsl_version, label): (float32 points, float32 distances)} for every case."""
-    ctx = session_ctx
-    _ = ctx.error
-    body = "\n".join(f"    if (uCase == {i}) return {glsl_call(name, args, kind)};  // {label}"
-                     for i, (label, name, args, kind) in enumerate(CASES))
     points = {case[0]: case_points(case) for case in CASES}
-    tex = ctx.texture((W, H), 4, dtype="f4")
-    target = ctx.texture((W, H), 4, dtype="f4")
-    fbo = ctx.framebuffer(color_attachments=[target])
-    out: dict = {}
-    try:
-        for version in ("300es", "330"):
-            src = assemble_image_pass(ShaderSource(SHADER % body), glsl_version=version)
-            prog = compile_program(ctx, src)
-            vao = ctx.vertex_array(prog, [])
-            try:
-                tex.use(location=0)
-                prog["uPoints"].value = 0
-                fbo.use()
-                ctx.viewport = (0, 0, W, H)
-                for i, (label, *_rest) in enumerate(CASES):
-                    pts = points[label]
-                    tex.write(np.concatenate([pts, np.ones((len(pts), 1), np.float32)], axis=1).tobytes())
-                    prog["uCase"].value = i
-                    vao.render(mode=4, vertices=3)  # 4 = TRIANGLES
-                    data = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype=np.float32)
-                    out[(version, label)] = (pts, data.reshape(-1, 4)[:, 0].copy())
-            finally:
-                vao.release()
-                prog.release()
-    finally:
-        # moderngl re-binds the framebuffer it used last when it makes the next one: never leave it a deleted one.
-        ctx.detect_framebuffer(0).use()
-        fbo.release()
-        target.release()
-        tex.release()
-    assert ctx.error == "GL_NO_ERROR"
-    return out
+    cases = [(label, glsl_call(name, args, kind)) for label, name, args, kind in CASES]
+    inputs = {label: (np.concatenate([pts, np.ones((len(pts), 1), np.float32)], axis=1),)
+              for label, pts in points.items()}
+    values = gl_evaluate(session_ctx, SHADER, cases, inputs, size=(W, H))
+    return {key: (points[key[1]], v[:, 0].copy()) for key, v in values.items()}
 
 
 @pytest.mark.parametrize("version", ["300es", "330"])
