@@ -55,7 +55,7 @@ def size_limit(ctx: moderngl.Context) -> int:
 def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
     """Set a uniform by name if the program uses it (an optimised-out uniform is not an error).
 
-    Arrays (lists) are written as float32, shortened to the length the driver kept.
+    Arrays (lists) are written as float32 (int32 for int arrays), shortened to the length the driver kept.
     """
     import moderngl
 
@@ -64,7 +64,8 @@ def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
         return
     if isinstance(value, list):
         count = max(1, min(len(value), getattr(uniform, "array_length", len(value))))
-        uniform.write(np.asarray(value[:count], dtype="f4").tobytes())
+        dtype = "i4" if uniform.gl_type == 0x1404 else "f4"   # GL_INT
+        uniform.write(np.asarray(value[:count], dtype=dtype).tobytes())
     else:
         uniform.value = value
 

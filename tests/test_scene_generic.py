@@ -160,7 +160,7 @@ def test_the_comparison_sees_a_missing_object(ctx, generic):
     scene = dict(COURSE)["Union"]
     expected = compiled_images(ctx, scene)[0]
     generic.set_scene(scene)
-    generic.program["uTorusCount"].value = 1
+    generic.program["uObjectCount"].value = len(scene.objects) - 1   # the last object in the order
     result = compare(expected, generic.render(FrameState(size=SIZE, time=TIMES[0])))
     assert result.psnr < MIN_PSNR_DB, result.summary()
 
@@ -168,11 +168,15 @@ def test_the_comparison_sees_a_missing_object(ctx, generic):
 def test_uniform_arrays_hold_the_scene(generic):
     scene = dict(COURSE)["Main"]    # 2 union spheres, 2 union boxes, 1 union torus, 1 subtraction sphere
     values = generic_uniforms(scene)
-    assert (values["uSphereCount"], values["uBoxCount"], values["uTorusCount"]) == (3, 2, 1)
+    assert values["uObjectCount"] == 6
     assert len(values["uPosition"]) == 3 * SLOTS and len(values["uLightPosition"]) == 4
     generic.set_scene(scene)
     program = generic.program
-    assert (program["uSphereCount"].value, program["uBoxCount"].value, program["uTorusCount"].value) == (3, 2, 1)
+    assert program["uObjectCount"].value == 6
+    order = list(program["uOrder"].value)[:6]
+    assert sorted(order) == [0, 1, 2, SLOTS, SLOTS + 1, 2 * SLOTS]    # every used slot once, in the file's order
+    assert [kind for kind in (slot // SLOTS for slot in order)] == [
+        ("sdSphere", "sdBox", "sdTorus").index(o.shape.name) for o in scene.objects]
     positions = np.asarray(program["uPosition"].value, float).reshape(3 * SLOTS, 3)
     ops = np.asarray(program["uOp"].value, float).reshape(3 * SLOTS, 4)
     sizes = np.asarray(program["uSize"].value, float).reshape(3 * SLOTS, 4)
@@ -203,10 +207,6 @@ def test_one_source_for_every_scene():
     ('[[objects]]\nshape = "capped_cylinder"\nargs = [[0, 0, 0], [0, 1, 0], 0.2]\n',
      "holds only spheres, boxes and tori"),
     ('[[objects]]\nshape = "sphere"\nargs = [1.0]\ntrap_color = [1, 0, 0]\n', "holds only spheres, boxes and tori"),
-    ('[[objects]]\nshape = "box"\nargs = [[1, 1, 1]]\n[[objects]]\nshape = "sphere"\nargs = [1.0]\n',
-     "this sphere (union) comes after a box (union)"),
-    ('[[objects]]\nshape = "sphere"\nargs = [1.0]\nop = "subtraction"\n[[objects]]\nshape = "torus"\n'
-     'args = [[1, 0.2]]\n', "this torus (union) comes after a sphere (subtraction)"),
     ("".join('[[objects]]\nshape = "sphere"\nargs = [0.1]\n' for _ in range(SLOTS + 1)), "at most 20 sphere"),
 ])
 def test_scenes_outside_the_generic_shader_are_refused(text, needle):

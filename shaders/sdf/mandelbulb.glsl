@@ -44,10 +44,17 @@ vec3 mandelbulb_orbit(vec3 p)
 // where the estimate is not (far out it tends to 0.5 |p| log |p|: it overshoots beyond |p| ~ 5, by 1-10 % at 6,
 // the course camera's distance). Near the surface the estimate is not continuous: random pairs 0.05 apart change
 // it by up to 11 times their distance, 0.0005 apart by 300 times (tests/test_sdf_fractals.py measures the rest).
+// MANDELBULB_FAR_BOUND 0 returns the estimate everywhere, as the course template's sdf_mandelbulb does: from the
+// course camera its first step overshoots into the bulb, and the template's picture shows that.
+#ifndef MANDELBULB_FAR_BOUND
+#define MANDELBULB_FAR_BOUND 1
+#endif
 float sdMandelbulb(vec3 p)
 {
     float r2 = dot(p, p);
+#if MANDELBULB_FAR_BOUND
     if (r2 > 2.25) return sqrt(r2) - 1.105;
+#endif
     vec3 orbit = mandelbulb_orbit(p);
     float m = max(orbit.x, 1e-30);                     // the origin never moves: m = 0, log(0) * 0 would be NaN
     return 0.25 * log(m) * sqrt(m) / orbit.y;

@@ -15,8 +15,7 @@ the compiled images agree; only the specialisation differs.
 What it holds (generic_uniforms raises ValueError otherwise): sdSphere, sdBox and sdRoundBox (a box whose size is
 shrunk by the rounding), sdTorus, each with position, rotation (Euler degrees or a quaternion), uniform scale,
 rounding, colour, op and smooth k, repetition and animation; no other primitive and no fractal. Objects are applied
-in the course order, unions, then subtractions, then intersections, spheres before boxes before tori within each op
-(the order course.py writes), so a scene in another order is refused rather than drawn differently.
+in the scene file's order, through an order array of slots like the template's shape-info buffer.
 """
 
 from __future__ import annotations
@@ -56,10 +55,10 @@ _GENERIC_GLSL = """\
 #define BOX 1
 #define TORUS 2
 
-// Shapes: slot = type * SLOTS + i, for i below the type's count.
-uniform int uSphereCount;
-uniform int uBoxCount;
-uniform int uTorusCount;
+// Shapes: slot = type * SLOTS + i, for i below the type's count; uOrder lists the slots in the order they are
+// applied (the scene file's), as the template's shape-info buffer does.
+uniform int uObjectCount;
+uniform int uOrder[3 * SLOTS];
 uniform vec3 uPosition[3 * SLOTS];
 uniform vec4 uSize[3 * SLOTS];       // sphere: x radius; box: xyz half size; torus: x major, y minor; w rounding
 uniform vec3 uRotation[3 * SLOTS];   // Euler degrees (x, then y, then z), turned into a quaternion per step
@@ -74,12 +73,16 @@ uniform vec3 uCameraPosition;
 uniform vec3 uCameraTarget;
 uniform float uCameraRoll;           // radians
 uniform float uFocal;
+uniform vec2 uPixelOffset;           // a pixel's ray goes through fragCoord + this
 uniform vec3 uSunDirection;          // unit, toward the sun
+uniform int uSunIsPoint;             // 1: surfaces are lit from normalize(uSunPosition - p)
+uniform vec3 uSunPosition;
 uniform vec3 uSunColor;
 uniform vec3 uSkyColor;
 uniform vec3 uSkyHorizon;
 uniform vec3 uSkyGround;
 uniform float uAmbient;
+uniform int uAmbientView;            // 1: the ambient is the sky along the view ray, 0: along the normal
 
 // Features, switched at run time.
 uniform int uFloor;                  // 1: the plane y = uFloorHeight starts the running distance
@@ -97,6 +100,8 @@ uniform int uLightCount;
 uniform vec3 uLightPosition[4];
 uniform vec3 uLightColor[4];         // colour times intensity
 uniform float uFarPlane;
+uniform int uFarFromOrigin;          // 1: the far plane bounds |p|, 0: the distance along the ray
+uniform int uBudgetMiss;             // 1: a ray that runs out of steps is a miss
 uniform float uGamma;
 
 // March settings (GLSL ES 3.00 allows loop bounds that are not constant).
@@ -132,11 +137,6 @@ uniform float uOmega;
 #include <lighting/shading.glsl>
 #include <camera.glsl>
 
-int shapeCount(int type)
-{
-    return type == SPHERE ? uSphereCount : (type == BOX ? uBoxCount : uTorusCount);
-}
-
 // One object's distance, its animation, repetition and rotation evaluated here, at every step.
 float objectDistance(int type, int slot, vec3 p)
 {
@@ -165,18 +165,13 @@ float combine(float d, float o, int op, float k)
     return k > 0.0 ? opSmoothIntersection(d, o, k) : max(d, o);
 }
 
-// Unions, then subtractions, then intersections (the course order); spheres, boxes, tori within each.
+// The objects in uOrder's order, each combined with everything before it.
 float map(vec3 p)
 {
     float d = startDistance(p);
-    for (int op = 0; op < 3; op++) {
-        for (int type = 0; type < 3; type++) {
-            for (int i = 0; i < shapeCount(type); i++) {
-                int slot = type * SLOTS + i;
-                if (int(uOp[slot].x) != op) continue;
-                d = combine(d, objectDistance(type, slot, p), op, uOp[slot].y);
-            }
-        }
+    for (int i = 0; i < uObjectCount; i++) {
+        int slot = uOrder[i];
+        d = combine(d, objectDistance(slot / SLOTS, slot, p), int(uOp[slot].x), uOp[slot].y);
     }
     return d;
 }
@@ -186,27 +181,23 @@ vec3 sceneColor(vec3 p)
 {
     float d = startDistance(p);
     vec3 col = uFloor == 1 ? uFloorColor : vec3(0.0);
-    for (int op = 0; op < 3; op++) {
-        for (int type = 0; type < 3; type++) {
-            for (int i = 0; i < shapeCount(type); i++) {
-                int slot = type * SLOTS + i;
-                if (int(uOp[slot].x) != op) continue;
-                float o = objectDistance(type, slot, p);
-                float k = uOp[slot].y;
-                vec2 b;
-                if (op == 0) {
-                    b = opSmoothUnionBlend(d, o, k);
-                    col = mix(col, uColor[slot], b.y);
-                } else if (op == 1) {
-                    b = opSmoothSubtractionBlend(o, d, k);
-                    col = mix(uColor[slot], col, b.y);
-                } else {
-                    b = opSmoothIntersectionBlend(d, o, k);
-                    col = mix(col, uColor[slot], b.y);
-                }
-                d = b.x;
-            }
+    for (int i = 0; i < uObjectCount; i++) {
+        int slot = uOrder[i];
+        int op = int(uOp[slot].x);
+        float o = objectDistance(slot / SLOTS, slot, p);
+        float k = uOp[slot].y;
+        vec2 b;
+        if (op == 0) {
+            b = opSmoothUnionBlend(d, o, k);
+            col = mix(col, uColor[slot], b.y);
+        } else if (op == 1) {
+            b = opSmoothSubtractionBlend(o, d, k);
+            col = mix(uColor[slot], col, b.y);
+        } else {
+            b = opSmoothIntersectionBlend(d, o, k);
+            col = mix(col, uColor[slot], b.y);
         }
+        d = b.x;
     }
     return col;
 }
@@ -225,29 +216,31 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 {
     vec3 ro = uCameraPosition;
     mat3 ca = setCamera(ro, uCameraTarget, uCameraRoll);
-    vec3 rd = rayDirection(ca, fragCoord, iResolution.xy, RM_FOCAL);
+    vec3 rd = rayDirection(ca, fragCoord + uPixelOffset, iResolution.xy, RM_FOCAL);
     vec3 col = sky(rd);
     RMHit h = rmMarch(ro, rd);
-    if (h.hit) {
-        vec3 p = ro + rd * h.t;
+    if (uBudgetMiss == 1 && h.exhausted) h.hit = false;
+    vec3 p = ro + rd * h.t;
+    if (h.hit && (uFarFromOrigin == 1 ? length(p) : h.t) <= uFarPlane) {   // beyond the far plane: the sky
         vec3 n = rmNormal(p, h.t);
         if (h.inside) n = -n;   // as glsl.py: seen from inside a solid, the wall faces the camera
-        float sun = rmLambert(n, uSunDirection);
+        vec3 l = uSunIsPoint == 1 ? normalize(uSunPosition - p) : uSunDirection;
+        float sun = rmLambert(n, l);
         if (uShadows == 1) {
-            sun = sun * rmSoftShadow(rmShadowOrigin(p, n, h.t), uSunDirection, uShadowTmin, uShadowTmax, uShadowK);
+            sun = sun * rmSoftShadow(rmShadowOrigin(p, n, h.t), l, uShadowTmin, uShadowTmax, uShadowK);
         } else if (uShadows == 2) {
-            sun = sun * rmHardShadow(rmShadowOrigin(p, n, h.t), uSunDirection, uShadowTmin, uShadowTmax);
+            sun = sun * rmHardShadow(rmShadowOrigin(p, n, h.t), l, uShadowTmin, uShadowTmax);
         }
-        vec3 light = uAmbient * sky(n);
+        vec3 light = uAmbient * sky(uAmbientView == 1 ? rd : n);
         if (uAO == 1) light = light * rmAO(p, n) * (0.5 + 0.5 * n.y);
-        if (h.t < uFarPlane) light += uSunColor * sun;   // beyond the far plane: ambient only
+        light += uSunColor * sun;
         for (int j = 0; j < uLightCount; j++) {
             vec3 toLight = uLightPosition[j] - p;
             light += uLightColor[j] * rmLambert(n, normalize(toLight)) / dot(toLight, toLight);
         }
         col = sceneColor(p) * light;
     }
-    else if (uOutline == 1 && h.closest < uOutlineWidth) col = uOutlineColor;
+    else if (!h.hit && uOutline == 1 && h.closest < uOutlineWidth) col = uOutlineColor;
     fragColor = vec4(pow(max(col, vec3(0.0)), vec3(uGamma)), 1.0);
 }
 """
@@ -333,23 +326,20 @@ def generic_uniforms(scene: Scene) -> dict[str, Any]:
     3 * SLOTS of them, unused slots zero). ValueError for a scene the generic shader cannot hold."""
     arrays: dict[str, list[tuple[float, ...]]] = {n: [(0.0,) * w] * (3 * SLOTS) for n, w in _ARRAY_WIDTH.items()}
     counts = [0, 0, 0]
-    last_order = (0, 0)
+    order: list[int] = []
     for i, obj in enumerate(scene.objects):
         kind, values = _slot_values(scene, i, obj)
-        order = (OPS.index(obj.op), kind)
-        if order < last_order:
-            raise ValueError(f"{_where(scene, i, obj)}: the generic shader applies unions, then subtractions, then "
-                             "intersections, and spheres before boxes before tori within each (the course order); "
-                             f"this {SHAPE_TYPES[kind]} ({obj.op}) comes after a {SHAPE_TYPES[last_order[1]]} "
-                             f"({OPS[last_order[0]]}), so the generic shader would draw another shape")
-        last_order = order
         if counts[kind] == SLOTS:
             raise ValueError(f"{_where(scene, i, obj)}: the generic shader holds at most {SLOTS} "
                              f"{SHAPE_TYPES[kind]} objects")
         slot = kind * SLOTS + counts[kind]
         counts[kind] += 1
+        order.append(slot)
         for name, value in values.items():
             arrays[name][slot] = tuple(float(x) for x in value)
+    if scene.march.budget == "last":
+        raise ValueError(f"{scene.name}: the generic shader treats an exhausted step budget as a miss or the best "
+                         "candidate, not as a hit at the last t (march.budget = \"last\")")
     if len(scene.lights) > MAX_LIGHTS:
         raise ValueError(f"{scene.name}: the generic shader holds at most {MAX_LIGHTS} point lights, "
                          f"the scene has {len(scene.lights)}")
@@ -359,13 +349,16 @@ def generic_uniforms(scene: Scene) -> dict[str, Any]:
     light_colors = [tuple(float(c * lt.intensity) for c in lt.color) for lt in scene.lights]
     pad = [(0.0, 0.0, 0.0)] * (MAX_LIGHTS - len(lights))
     return {
-        "uSphereCount": counts[0], "uBoxCount": counts[1], "uTorusCount": counts[2],
+        "uObjectCount": len(order), "uOrder": order + [0] * (3 * SLOTS - len(order)),
         **arrays,
         "uCameraPosition": scene.camera.position, "uCameraTarget": scene.camera.target,
         "uCameraRoll": math.radians(scene.camera.roll), "uFocal": scene.camera.focal_length,
+        "uPixelOffset": scene.camera.pixel_offset,
         "uSunDirection": normalize(scene.sun.direction), "uSunColor": scene.sun.color,
+        "uSunIsPoint": int(scene.sun.position is not None),
+        "uSunPosition": scene.sun.position if scene.sun.position is not None else (0.0, 0.0, 0.0),
         "uSkyColor": scene.sky.color, "uSkyHorizon": scene.sky.horizon, "uSkyGround": scene.sky.ground,
-        "uAmbient": scene.sky.ambient,
+        "uAmbient": scene.sky.ambient, "uAmbientView": int(scene.sky.ambient_from == "view"),
         "uFloor": int(scene.floor.enabled), "uFloorHeight": scene.floor.height, "uFloorColor": scene.floor.color,
         "uShadows": (1 if sh.kind == "soft" else 2) if sh.enabled else 0, "uShadowK": 1.0 / sh.width,
         "uShadowTmin": sh.tmin, "uShadowTmax": sh.tmax,
@@ -373,7 +366,8 @@ def generic_uniforms(scene: Scene) -> dict[str, Any]:
         "uOutline": int(scene.outline.enabled), "uOutlineWidth": scene.outline.width,
         "uOutlineColor": scene.outline.color,
         "uLightCount": len(lights), "uLightPosition": lights + pad, "uLightColor": light_colors + pad,
-        "uFarPlane": m.far_plane, "uGamma": scene.output.gamma,
+        "uFarPlane": m.far_plane, "uFarFromOrigin": int(m.far_from == "origin"),
+        "uBudgetMiss": int(m.budget == "miss"), "uGamma": scene.output.gamma,
         "uMaxSteps": m.max_steps, "uMaxDistance": m.max_distance,
         "uEpsPixels": 0.0 if m.epsilon is not None else defaults["RM_EPS_PIXELS"],
         "uEpsMin": m.epsilon if m.epsilon is not None else defaults["RM_EPS_MIN"],

@@ -193,6 +193,9 @@ def compile_scene(scene: Scene) -> str:
         defines.append(f"#define RM_STEP_SCALE {num(s.march.step_scale)}")
     if s.march.omega is not None:
         defines.append(f"#define RM_OMEGA {num(s.march.omega)}")
+    if s.march.budget != "best":
+        defines.append(f"#define RM_BUDGET_POLICY RM_BUDGET_{s.march.budget.upper()}")
+    defines += [f"#define {name} {value}" for name, value in s.defines]
     if s.ao.enabled:
         # The course's AO: taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
         defines += ["#define RM_AO_START 0.001", "#define RM_AO_SPAN 0.15", "#define RM_AO_STRENGTH 2.0"]
@@ -225,41 +228,52 @@ def compile_scene(scene: Scene) -> str:
         "",
     ]
     light_terms = []
+    if s.sun.position is not None:
+        light_terms.append("        vec3 l = normalize(SUN_POSITION - p);   // the sun is a point: its direction here")
+        to_sun = "l"
+    else:
+        to_sun = "SUN_DIRECTION"
     if s.shadows.enabled:
         if s.shadows.kind == "soft":
-            shadow = (f"rmSoftShadow(rmShadowOrigin(p, n, h.t), SUN_DIRECTION, {num(s.shadows.tmin)}, "
+            shadow = (f"rmSoftShadow(rmShadowOrigin(p, n, h.t), {to_sun}, {num(s.shadows.tmin)}, "
                       f"{num(s.shadows.tmax)}, {num(1.0 / s.shadows.width)})")
         else:
-            shadow = (f"rmHardShadow(rmShadowOrigin(p, n, h.t), SUN_DIRECTION, {num(s.shadows.tmin)}, "
+            shadow = (f"rmHardShadow(rmShadowOrigin(p, n, h.t), {to_sun}, {num(s.shadows.tmin)}, "
                       f"{num(s.shadows.tmax)})")
-        light_terms.append(f"        float sun = rmLambert(n, SUN_DIRECTION) * {shadow};")
+        light_terms.append(f"        float sun = rmLambert(n, {to_sun}) * {shadow};")
     else:
-        light_terms.append("        float sun = rmLambert(n, SUN_DIRECTION);")
+        light_terms.append(f"        float sun = rmLambert(n, {to_sun});")
     ao = "rmAO(p, n) * (0.5 + 0.5 * n.y)" if s.ao.enabled else "1.0"
-    light_terms += [f"        vec3 light = {num(s.sky.ambient)} * sky(n) * {ao};",
-                    f"        if (h.t < {num(s.march.far_plane)}) light += SUN_COLOR * sun;"
-                    "   // beyond the far plane: ambient only"]
+    ambient_dir = "rd" if s.sky.ambient_from == "view" else "n"
+    ambient = f"sky({ambient_dir})" if s.sky.ambient == 1.0 else f"{num(s.sky.ambient)} * sky({ambient_dir})"
+    light_terms += [f"        vec3 light = {ambient} * {ao}"
+                    + (";   // ambient: the sky seen along the view ray" if ambient_dir == "rd" else ";"),
+                    "        light += SUN_COLOR * sun;"]
     for j, lt in enumerate(s.lights):
         light_terms += [f"        vec3 toLight{j} = {vec(lt.position)} - p;",
                         f"        light += {vec(tuple(c * lt.intensity for c in lt.color))} * "
                         f"rmLambert(n, normalize(toLight{j})) / dot(toLight{j}, toLight{j});"]
+    far = num(s.march.far_plane)
+    far_test = f"length(p) <= {far}" if s.march.far_from == "origin" else f"h.t <= {far}"
+    off = s.camera.pixel_offset
+    pixel = f"fragCoord + {vec(off)}" if any(off) else "fragCoord"
     main = [
         "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
         "{",
         *(["    animate();"] if e.animate else []),
         f"    vec3 ro = {vec(s.camera.position)};",
         f"    mat3 ca = setCamera(ro, {vec(s.camera.target)}, {num(math.radians(s.camera.roll))});",
-        "    vec3 rd = rayDirection(ca, fragCoord, iResolution.xy, RM_FOCAL);",
+        f"    vec3 rd = rayDirection(ca, {pixel}, iResolution.xy, RM_FOCAL);",
         "    vec3 col = sky(rd);",
         "    RMHit h = rmMarch(ro, rd);",
-        "    if (h.hit) {",
-        "        vec3 p = ro + rd * h.t;",
+        "    vec3 p = ro + rd * h.t;",
+        f"    if (h.hit && {far_test}) {{   // a hit beyond the far plane shows the sky",
         "        vec3 n = rmNormal(p, h.t);",
         "        if (h.inside) n = -n;   // seen from inside a solid: the wall faces the camera",
         *light_terms,
         "        col = sceneColor(p) * light;",
         "    }",
-        *([f"    else if (h.closest < {num(s.outline.width)}) col = {vec(s.outline.color)};"
+        *([f"    else if (!h.hit && h.closest < {num(s.outline.width)}) col = {vec(s.outline.color)};"
            "   // the outline: rays that passed close to a surface"] if s.outline.enabled else []),
         f"    fragColor = vec4(pow(max(col, vec3(0.0)), vec3({num(s.output.gamma)})), 1.0);",
         "}",
@@ -275,6 +289,7 @@ def compile_scene(scene: Scene) -> str:
         "",
         f"#define SUN_DIRECTION {vec(sun)}",
         f"#define SUN_COLOR {vec(s.sun.color)}",
+        *([f"#define SUN_POSITION {vec(s.sun.position)}"] if s.sun.position is not None else []),
         "",
     ]
     animate_fn = (["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel.",

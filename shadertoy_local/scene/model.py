@@ -9,6 +9,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
@@ -27,6 +28,9 @@ else:  # pragma: no cover - Python 3.10
 Vec3 = tuple[float, float, float]
 OPS = ("union", "subtraction", "intersection")
 SHADOW_KINDS = ("soft", "hard")
+AMBIENT_FROM = ("normal", "view")        # which direction the sky colour of a surface's ambient light is taken in
+FAR_FROM = ("camera", "origin")          # what the far plane's distance is measured from
+BUDGET_POLICIES = ("best", "miss", "last")  # a primary ray that runs out of steps (raymarch/config.glsl)
 
 
 class SceneError(ProjectError):
@@ -51,12 +55,14 @@ class Camera:
     target: Vec3 = (0.0, 1.0, 0.0)
     roll: float = 0.0            # degrees
     focal_length: float = 2.0    # rays normalize(vec3(uv, f)), uv in [-1, 1] vertically (fov 53.13 degrees)
+    pixel_offset: tuple[float, float] = (0.0, 0.0)   # a pixel's ray goes through fragCoord + this (pixels)
 
 
 @dataclass(frozen=True)
 class Sun:
     direction: Vec3 = (4.87, 25.34, -28.97)   # toward the sun; normalised when compiled
     color: Vec3 = (0.98, 1.0, 0.9)
+    position: Vec3 | None = None              # a sun at this point: surfaces are lit from normalize(position - p)
 
 
 @dataclass(frozen=True)
@@ -72,6 +78,7 @@ class Sky:
     horizon: Vec3 = (0.7, 0.75, 0.85)          # backgroundColor2
     ground: Vec3 = (0.418, 0.394, 0.372)       # backgroundColor3: below the horizon
     ambient: float = 0.35                      # how much the sky lights surfaces (times AO)
+    ambient_from: str = "normal"               # the sky colour in the normal's direction, or the view ray's
 
 
 @dataclass(frozen=True)
@@ -101,8 +108,10 @@ class March:
     epsilon: float | None = None   # an absolute hit threshold (the course's 0.01); None: the library's footprint test
     step_scale: float = 1.0        # the course's marchingStep
     omega: float | None = None     # over-relaxation; None: the library's default
-    far_plane: float = 700.0       # hits beyond it get the ambient light only
+    far_plane: float = 700.0       # hits beyond it show the sky
     max_distance: float = 1000.0   # rays stop here
+    far_from: str = "camera"       # the far plane is a distance along the ray, or |p| from the world origin
+    budget: str = "best"           # a ray that runs out of steps: best candidate, miss, or hit at the last t
 
 
 @dataclass(frozen=True)
@@ -152,6 +161,7 @@ class Scene:
     outline: Outline = Outline()
     output: Output = Output()
     objects: tuple[SceneObject, ...] = field(default=())
+    defines: tuple[tuple[str, str], ...] = ()      # [defines]: library options, NAME = value, in file order
 
     @property
     def animated(self) -> bool:
@@ -336,12 +346,14 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
         fov = c.number("fov", 53.13, above=0.0, maximum=179.0)
         focal = 1.0 / math.tan(math.radians(fov) / 2.0)
     camera = Camera(c.vec("position", 3, Camera.position), c.vec("target", 3, Camera.target),
-                    c.number("roll", 0.0), focal)
+                    c.number("roll", 0.0), focal, c.vec("pixel_offset", 2, Camera.pixel_offset))
     if camera.position == camera.target:
         c.ctx.fail((*c.path, "target"), "the camera target must differ from its position")
     c.done()
     s = top.table("sun")
-    sun = Sun(s.vec("direction", 3, Sun.direction), s.color("color", Sun.color))
+    position = s.vec("position", 3, None) if s.has("position") else None
+    direction = s.vec("direction", 3, position if position is not None else Sun.direction)
+    sun = Sun(direction, s.color("color", Sun.color), position)
     if not any(sun.direction):
         s.ctx.fail((*s.path, "direction"), "the sun direction must not be zero")
     s.done()
@@ -358,7 +370,7 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
         lt.done()
     k = top.table("sky")
     sky = Sky(k.color("color", Sky.color), k.color("horizon", Sky.horizon), k.color("ground", Sky.ground),
-              k.number("ambient", Sky.ambient, minimum=0.0))
+              k.number("ambient", Sky.ambient, minimum=0.0), k.choice("ambient_from", AMBIENT_FROM, "normal"))
     k.done()
     f = top.table("floor")
     floor = Floor(f.boolean("enabled", top.has("floor")), f.number("height", 0.0), f.color("color", Floor.color))
@@ -378,7 +390,8 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
                   m.number("epsilon", 0.0, above=0.0) if m.has("epsilon") else None,
                   m.number("step_scale", 1.0, above=0.0, maximum=1.0),
                   m.number("omega", 1.0, minimum=1.0, maximum=2.0) if m.has("omega") else None,
-                  m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0))
+                  m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0),
+                  m.choice("far_from", FAR_FROM, "camera"), m.choice("budget", BUDGET_POLICIES, "best"))
     m.done()
     o = top.table("outline")
     outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05, above=0.0),
@@ -393,7 +406,31 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
     objects = tuple(_object(_Table(raw, ("objects", i), top.ctx)) for i, raw in enumerate(raw_objects))
     if not objects and not floor.enabled:
         top.ctx.fail(("objects",), "the scene has nothing to draw: add [[objects]] or a [floor]")
-    return Scene(path, name, camera, sun, tuple(lights), sky, floor, shadows, ao, march, outline, output, objects)
+    return Scene(path, name, camera, sun, tuple(lights), sky, floor, shadows, ao, march, outline, output, objects,
+                 _defines(top.table("defines")))
+
+
+def _defines(t: _Table) -> tuple[tuple[str, str], ...]:
+    """[defines]: NAME = number or true/false, emitted as #define NAME value before the library's includes."""
+    out = []
+    for key, value in t.data.items():
+        t.used.add(key)
+        where = (*t.path, key)
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", key):
+            t.ctx.fail(where, "a define's name must be a GLSL identifier (letters, digits, _)")
+        if isinstance(value, bool):
+            text = "1" if value else "0"
+        elif isinstance(value, (int, float)) and math.isfinite(value):
+            text = repr(value) if isinstance(value, int) else _glsl_float(value)
+        else:
+            t.ctx.fail(where, f"expected a number or true/false (the value of #define {key}), got {_short(value)}")
+        out.append((key, text))
+    return tuple(out)
+
+
+def _glsl_float(x: float) -> str:
+    text = repr(float(x))
+    return text if re.search(r"[.e]", text) else text + ".0"
 
 
 def _object(t: _Table) -> SceneObject:

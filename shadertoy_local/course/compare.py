@@ -1,0 +1,109 @@
+"""Every scene of a course template rendered both ways, the template's WGSL (wgpu) and this tool's compiled scene
+(OpenGL), with the PSNR between them and side-by-side images: which rubric scenes an implementation reproduces."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..comparison import compare, diff_image
+from ..frame import FrameState
+from .convert import scene_toml, slug
+from .gpu import TemplateRenderer
+from .scenes_js import TemplateScene
+
+if TYPE_CHECKING:
+    import moderngl
+
+# What a reproduced scene reaches against this tool's reading of it (measured with our own completion of the
+# template, tests/course_template/, at 384x384, t = 1 s; tests/test_course.py holds the same numbers).
+STILL_MIN_PSNR = 30.0
+ANIMATED_MIN_PSNR = 25.0
+
+
+@dataclass(frozen=True)
+class SceneComparison:
+    """One scene: the template's image, ours, and how far apart they are."""
+
+    name: str
+    animated: bool
+    psnr: float
+    template: np.ndarray        # uint8 RGB, row 0 the top row
+    ours: np.ndarray
+
+    @property
+    def threshold(self) -> float:
+        return ANIMATED_MIN_PSNR if self.animated else STILL_MIN_PSNR
+
+    @property
+    def passed(self) -> bool:
+        return self.psnr >= self.threshold
+
+
+def is_animated(scene: TemplateScene) -> bool:
+    """Whether any shape moves or turns (animate_* with a speed and an amplitude)."""
+    return any(a[3] != 0.0 and any(a[:3]) for s in (*scene.spheres, *scene.boxes, *scene.toruses)
+               for a in (s.animate_transform, s.animate_rotation))
+
+
+def render_ours(ctx: moderngl.Context, scene: TemplateScene, size: int, time: float) -> np.ndarray:
+    """The scene converted (course readings) and compiled by this tool, rendered on ctx: uint8 RGB."""
+    from ..headless import render
+    from ..scene.glsl import compile_scene
+    from ..scene.model import parse_scene_text
+    from ..source import ShaderSource, bundled_shader_dir
+
+    parsed = parse_scene_text(scene_toml(scene), f"{scene.name} (converted)", fmt="toml")
+    source = ShaderSource(compile_scene(parsed), f"{slug(scene.name)}.glsl", bundled_shader_dir())
+    return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
+
+
+def compare_scenes(template: TemplateRenderer, scenes: Sequence[TemplateScene], *, size: int = 384,
+                   time: float = 1.0, ctx: moderngl.Context | None = None,
+                   progress: Callable[[SceneComparison], None] | None = None) -> list[SceneComparison]:
+    """Render each scene both ways and compare them."""
+    from ..context import headless_context
+
+    ctx = ctx or headless_context()
+    out = []
+    for scene in scenes:
+        theirs = template.render(scene, size, time)
+        ours = render_ours(ctx, scene, size, time)
+        result = SceneComparison(scene.name, is_animated(scene), compare(theirs, ours).psnr, theirs, ours)
+        out.append(result)
+        if progress:
+            progress(result)
+    return out
+
+
+def write_report(results: Sequence[SceneComparison], out_dir: Path, meta: dict[str, object]) -> Path:
+    """Side-by-side PNGs (template | ours | amplified difference) per scene and a summary.json; returns the json."""
+    from PIL import Image
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for r in results:
+        diff = diff_image(r.template, r.ours)
+        side = np.concatenate([r.template, r.ours, diff[..., :3]], axis=1)
+        path = out_dir / f"{slug(r.name)}.png"
+        Image.fromarray(side).save(path)
+        rows.append({"scene": r.name, "animated": r.animated, "psnr_db": None if np.isinf(r.psnr) else r.psnr,
+                     "threshold_db": r.threshold, "passed": r.passed, "image": path.name})
+    summary = out_dir / "summary.json"
+    summary.write_text(json.dumps({**meta, "scenes": rows}, indent=1) + "\n", encoding="utf-8")
+    return summary
+
+
+def table(results: Sequence[SceneComparison]) -> str:
+    """The comparison as a plain-text table, one scene per line."""
+    lines = [f"{'scene':<14} {'PSNR':>9}  {'needs':>6}  verdict"]
+    for r in results:
+        psnr = "identical" if np.isinf(r.psnr) else f"{r.psnr:6.1f} dB"
+        verdict = "reproduced" if r.passed else "differs"
+        lines.append(f"{r.name:<14} {psnr:>9}  {r.threshold:4.0f} dB  {verdict}{' (animated)' if r.animated else ''}")
+    return "\n".join(lines)

@@ -1,0 +1,217 @@
+"""The template's own WGSL run on wgpu, outside the browser: main.js's compute passes, headless.
+
+main.js concatenates utils.wgsl, raymarcher.wgsl and shapes.wgsl (each followed by a newline) into one module,
+binds the frame buffer (group 0), the uniforms (group 1) and the shapes and shape-info buffers (group 2), all
+read_write storage, dispatches `preprocess` over ceil(shapes / 16) workgroups and `render` over (rez / 16)^2, then
+draws the frame buffer to a bgra8unorm canvas: clamp to 0..1, round to 8 bits. This does the same and reads the
+frame buffer back instead of drawing it (row 0 is the top row, as on the canvas).
+
+wgpu (`pip install shadertoy-local[course]`) picks a Vulkan, Metal or D3D12 adapter; without a GPU on Linux it
+runs on lavapipe, Mesa's CPU Vulkan driver (Debian: mesa-vulkan-drivers).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..diagnostics import Diagnostic
+from ..errors import ContextError, ProjectError, ShaderCompileError
+from ..textfile import read_source_text
+from .host import MAX_SHAPES, SHAPE_VEC4S, THREAD_COUNT, Camera, host_buffers
+from .scenes_js import TemplateScene
+
+# main.js getModule(gpu, [...]): the files of the module, in order.
+MODULE_FILES = ("src/shaders/utils.wgsl", "src/shaders/raymarcher.wgsl", "src/shaders/shapes.wgsl")
+INSTALL_HINT = "pip install 'shadertoy-local[course]'"
+
+
+class CourseError(ProjectError):
+    """A course template that cannot be run: missing files, a bad size, no wgpu adapter."""
+
+
+def _import_wgpu() -> Any:
+    if not os.environ.get("XDG_RUNTIME_DIR"):
+        # Vulkan's loader complains on stderr at every start without one; a private folder silences it.
+        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="shadertoy-local-xdg-")
+    try:
+        import wgpu
+    except ImportError:
+        raise ContextError(f"running the course's WGSL needs wgpu: {INSTALL_HINT}") from None
+    return wgpu
+
+
+@dataclass(frozen=True)
+class ModuleSource:
+    """The concatenated WGSL and where each file's lines start in it (1-based), for error lines."""
+
+    code: str
+    files: tuple[tuple[Path, int, int], ...]    # (path, first line, line count)
+
+    def locate(self, line: int) -> tuple[Path, int] | None:
+        for path, first, count in self.files:
+            if first <= line < first + count:
+                return path, line - first + 1
+        return None
+
+
+def module_source(template_dir: Path) -> ModuleSource:
+    """The module text main.js builds: each file, then a newline."""
+    parts, files, first = [], [], 1
+    for rel in MODULE_FILES:
+        path = template_dir / rel
+        if not path.is_file():
+            raise CourseError(f"{path}: missing: a course template checkout has {', '.join(MODULE_FILES)}")
+        text = read_source_text(path) + "\n"
+        count = text.count("\n")
+        parts.append(text)
+        files.append((path, first, count))
+        first += count
+    return ModuleSource("".join(parts), tuple(files))
+
+
+_NAGA_LOCATION = re.compile(r"wgsl:(\d+):(\d+)")
+
+
+def wgsl_diagnostics(message: str, source: ModuleSource) -> list[Diagnostic]:
+    """wgpu's (naga's) error text as diagnostics at the right file and line of the template."""
+    lines = source.code.split("\n")
+    summary = next((ln.strip() for ln in message.splitlines()
+                    if "error" in ln.lower() and not ln.strip().startswith("In ")), message.strip().splitlines()[0])
+    summary = re.sub(r"^Shader '[^']*' (parsing|validation) error: ", "", summary)
+    found = _NAGA_LOCATION.search(message)
+    if not found:
+        return [Diagnostic("error", summary)]
+    line, column = int(found.group(1)), int(found.group(2))
+    where = source.locate(line)
+    src_line = lines[line - 1] if 0 < line <= len(lines) else None
+    if where is None:
+        return [Diagnostic("error", summary, None, None, None, None)]
+    return [Diagnostic("error", summary, str(where[0]), where[1], column, src_line)]
+
+
+class TemplateRenderer:
+    """One template checkout's WGSL compiled on a wgpu device; render() draws a scene into an RGB image.
+
+    Example:
+        >>> r = TemplateRenderer(Path("raymarching-wgsl-template"))      # doctest: +SKIP
+        >>> image = r.render(read_scene(r.template_dir, "Sphere"), size=384, time=1.0)  # doctest: +SKIP
+    """
+
+    def __init__(self, template_dir: str | Path) -> None:
+        self.template_dir = Path(template_dir)
+        self.wgpu = _import_wgpu()
+        adapter = self.wgpu.gpu.request_adapter_sync(power_preference="high-performance")
+        if adapter is None:
+            raise ContextError("no WebGPU adapter: install a Vulkan driver (on Debian without a GPU, lavapipe: "
+                               "apt-get install mesa-vulkan-drivers)")
+        self.adapter_info = dict(adapter.info)
+        self.device = adapter.request_device_sync()
+        self._size = 0
+        self._compile()
+
+    @property
+    def adapter_name(self) -> str:
+        """The adapter as wgpu names it, e.g. 'llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)'."""
+        return f"{self.adapter_info.get('device', '?')} ({self.adapter_info.get('backend_type', '?')})"
+
+    def _compile(self) -> None:
+        wgpu = self.wgpu
+        self.source = module_source(self.template_dir)
+        try:
+            module = self.device.create_shader_module(code=self.source.code)
+        except wgpu.GPUError as exc:
+            diags = wgsl_diagnostics(str(exc), self.source)
+            raise ShaderCompileError("\n".join(d.format() for d in diags), diags, str(exc)) from None
+        storage = {"type": wgpu.BufferBindingType.storage}
+
+        def layout(count: int) -> Any:
+            return self.device.create_bind_group_layout(entries=[
+                {"binding": i, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": storage} for i in range(count)])
+
+        self.layouts = [layout(1), layout(1), layout(2)]
+        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=self.layouts)
+        try:
+            self.preprocess = self.device.create_compute_pipeline(
+                layout=pipeline_layout, compute={"module": module, "entry_point": "preprocess"})
+            self.render_kernel = self.device.create_compute_pipeline(
+                layout=pipeline_layout, compute={"module": module, "entry_point": "render"})
+        except wgpu.GPUError as exc:
+            diags = wgsl_diagnostics(str(exc), self.source)
+            raise ShaderCompileError("\n".join(d.format() for d in diags), diags, str(exc)) from None
+        usage = wgpu.BufferUsage
+        self.uniforms = self.device.create_buffer(size=31 * 4, usage=usage.STORAGE | usage.COPY_DST)
+        self.shapes = self.device.create_buffer(size=MAX_SHAPES * SHAPE_VEC4S * 16,
+                                                usage=usage.STORAGE | usage.COPY_DST)
+        self.shapes_info = self.device.create_buffer(size=MAX_SHAPES * 16, usage=usage.STORAGE | usage.COPY_DST)
+        self._size = 0
+
+    def reload(self) -> None:
+        """Compile the template's WGSL again (after an edit); on an error the previous program stays."""
+        old = (self.source, self.layouts, self.preprocess, self.render_kernel, self.uniforms, self.shapes,
+               self.shapes_info, self._size)
+        try:
+            self._compile()
+        except ShaderCompileError:
+            (self.source, self.layouts, self.preprocess, self.render_kernel, self.uniforms, self.shapes,
+             self.shapes_info, self._size) = old
+            raise
+
+    def _frame_buffer(self, size: int) -> None:
+        if size == self._size:
+            return
+        wgpu = self.wgpu
+        self.frame = self.device.create_buffer(size=size * size * 16,
+                                               usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+
+        def group(layout: Any, buffers: list[Any]) -> Any:
+            return self.device.create_bind_group(layout=layout, entries=[
+                {"binding": i, "resource": {"buffer": b, "offset": 0, "size": b.size}} for i, b in enumerate(buffers)])
+
+        self.groups = [group(self.layouts[0], [self.frame]), group(self.layouts[1], [self.uniforms]),
+                       group(self.layouts[2], [self.shapes, self.shapes_info])]
+        self._size = size
+
+    def render_float(self, scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> np.ndarray:
+        """The frame buffer after one frame: float32 (size, size, 4), row 0 the top row."""
+        if size < THREAD_COUNT or size % THREAD_COUNT:
+            raise CourseError(f"size {size}: the template renders square images whose side is a multiple of "
+                              f"{THREAD_COUNT} (its workgroup is {THREAD_COUNT}x{THREAD_COUNT}), e.g. 384 or 768")
+        try:
+            buffers = host_buffers(scene, size, time, camera)
+        except ValueError as exc:
+            raise CourseError(f"{self.template_dir}: {exc}") from None
+        self._frame_buffer(size)
+        queue = self.device.queue
+        queue.write_buffer(self.uniforms, 0, buffers.uniforms.tobytes())
+        queue.write_buffer(self.shapes, 0, buffers.shapes.tobytes())
+        queue.write_buffer(self.shapes_info, 0, buffers.shapes_info.tobytes())
+        encoder = self.device.create_command_encoder()
+        compute = encoder.begin_compute_pass()
+        for i, g in enumerate(self.groups):
+            compute.set_bind_group(i, g)
+        compute.set_pipeline(self.preprocess)
+        compute.dispatch_workgroups(max(1, -(-buffers.shape_count // THREAD_COUNT)), 1, 1)
+        compute.set_pipeline(self.render_kernel)
+        compute.dispatch_workgroups(size // THREAD_COUNT, size // THREAD_COUNT, 1)
+        compute.end()
+        queue.submit([encoder.finish()])
+        data = np.frombuffer(queue.read_buffer(self.frame), dtype=np.float32)
+        return data.reshape(size, size, 4).copy()
+
+    def render(self, scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> np.ndarray:
+        """One frame as the canvas shows it: uint8 RGB (size, size, 3), row 0 the top row."""
+        return to_canvas(self.render_float(scene, size, time, camera))
+
+
+def to_canvas(frame: np.ndarray) -> np.ndarray:
+    """What the template's quad pass puts on a bgra8unorm canvas: rgb clamped to 0..1, rounded to 8 bits (NaN, as
+    a GPU stores it into a unorm target, as 0)."""
+    rgb = np.nan_to_num(frame[..., :3], nan=0.0, posinf=1.0, neginf=0.0)
+    return np.rint(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
