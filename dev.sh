@@ -4,12 +4,13 @@
 #   ./dev.sh test   install what is missing (with the test tools), then run ruff, mypy and the test suite
 # System packages it installs when missing (apt-get, with sudo when not root):
 #   libegl1 libegl-mesa0 libgl1-mesa-dri (headless OpenGL through EGL on Mesa llvmpipe),
-#   xvfb xdotool (window tests), chromium (the snapshot report is checked in a headless browser), python3-venv.
+#   xvfb xdotool (window tests), chromium (the snapshot report is checked in a headless browser),
+#   mesa-vulkan-drivers (lavapipe: the course template's WGSL runs on wgpu without a GPU), python3-venv.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 need_apt=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xdotool chromium; do
+for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri xvfb xdotool chromium mesa-vulkan-drivers; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need_apt+=("$pkg")
 done
 python3 -c "import ensurepip" >/dev/null 2>&1 || need_apt+=(python3-venv)
@@ -24,7 +25,7 @@ fi
 python3 -c 'import sys; sys.exit(sys.version_info < (3, 10))' || { echo "dev.sh: Python 3.10+ is required" >&2; exit 2; }
 [ -x .venv/bin/python ] || python3 -m venv .venv
 extra=""
-[ "${1:-}" = "test" ] && extra="[test]"
+[ "${1:-}" = "test" ] && extra="[test,course]"
 .venv/bin/python -m pip install -q --disable-pip-version-check -e ".${extra}"
 
 case "${1:-}" in

@@ -64,7 +64,7 @@ def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
         return
     if isinstance(value, list):
         count = max(1, min(len(value), getattr(uniform, "array_length", len(value))))
-        dtype = "i4" if uniform.gl_type == 0x1404 else "f4"   # GL_INT
+        dtype = "i4" if getattr(uniform, "gl_type", 0) == 0x1404 else "f4"   # GL_INT
         uniform.write(np.asarray(value[:count], dtype=dtype).tobytes())
     else:
         uniform.value = value

@@ -111,7 +111,6 @@ def _object_lines(shape: TemplateShape) -> list[str]:
 
 def scene_toml(scene: TemplateScene, defaults: TemplateDefaults = TEMPLATE) -> str:
     """One template scene as scene-file TOML text, with the course's readings written out."""
-    st = scene.settings
     d = defaults
     out = [f"# The course scene {scene.name!r}, converted by shadertoy-local scene import-course with the template's",
            "# readings (docs/scenes.md, \"The course's readings\").",
@@ -120,34 +119,34 @@ def scene_toml(scene: TemplateScene, defaults: TemplateDefaults = TEMPLATE) -> s
            "focal_length = 2.0            # the template's uv = (fragCoord - 0.5 res) / res.y with focal length 1",
            f"pixel_offset = {_v(d.pixel_offset)}   # its pixel centres: id.xy, rows from the top", "",
            "[sun]", f"position = {_v(d.sun)}   # light_position: a point, surfaces lit from its direction",
-           f"color = {_v(st['sunColor'])}", "",
-           "[sky]", f"color = {_v(st['backgroundColor'])}", f"horizon = {_v(st['backgroundColor2'])}",
-           f"ground = {_v(st['backgroundColor3'])}",
+           f"color = {_v(scene.color('sunColor'))}", "",
+           "[sky]", f"color = {_v(scene.color('backgroundColor'))}", f"horizon = {_v(scene.color('backgroundColor2'))}",
+           f"ground = {_v(scene.color('backgroundColor3'))}",
            'ambient = 1.0', 'ambient_from = "view"         # get_ambient_light(..., rd)', "",
-           "[march]", f"max_steps = {int(st['maxMarchingSteps'])}", f"epsilon = {_n(d.epsilon)}",
-           f"step_scale = {_n(st['marchingStep'])}", "omega = 1.0",
-           f"far_plane = {_n(float(st['farPlane']) + d.camera[2])}   # farPlane + camera.z, as get_light tests it",
+           "[march]", f"max_steps = {int(scene.number('maxMarchingSteps'))}", f"epsilon = {_n(d.epsilon)}",
+           f"step_scale = {_n(scene.number('marchingStep'))}", "omega = 1.0",
+           f"far_plane = {_n(scene.number('farPlane') + d.camera[2])}   # farPlane + camera.z, as get_light tests it",
            'far_from = "origin"', f"max_distance = {_n(d.max_dist)}",
            'budget = "miss"               # the template\'s loop: no hit within max_steps is a miss', "",
-           "[shadows]", f"width = {_n(st['softShadowK'])}", f"tmin = {_n(d.shadow_min)}",
+           "[shadows]", f"width = {_n(scene.number('softShadowK'))}", f"tmin = {_n(d.shadow_min)}",
            f"tmax = {_n(d.shadow_max)}", ""]
-    if st["showFloor"]:
+    if scene.number("showFloor"):
         out += ["[floor]", "height = 0.0", f"color = {_v(d.floor_color)}", ""]
-    if st["outlinePostProcess"]:
-        out += ["[outline]", f"width = {_n(st['outlineWidth'])}", f"color = {_v(d.outline_color)}", ""]
+    if scene.number("outlinePostProcess"):
+        out += ["[outline]", f"width = {_n(scene.number('outlineWidth'))}", f"color = {_v(d.outline_color)}", ""]
     out += ["[output]", f"gamma = {_n(d.gamma)}", ""]
     out += ["[defines]", "RM_REFINE = 0                  # the template's march: the hit is the sample below epsilon",
             "RM_NORMAL = 1                  # RM_NORMAL_CENTRAL: central differences 0.001 apart (the lecture's)",
             "RM_NORMAL_EPS = 0.001"]
-    if st.get("mandelbulb"):
+    if scene.number("mandelbulb"):
         out.append("MANDELBULB_FAR_BOUND = 0       # the template's sdf_mandelbulb: the estimate everywhere")
-    if st.get("weirdScene"):
+    if scene.number("weirdScene"):
         out.append("APOLLONIAN_S = 1.0             # the s the completed templates pass")
     out.append("")
-    if st.get("mandelbulb"):
+    if scene.number("mandelbulb"):
         out += ["[[objects]]", 'shape = "sdMandelbulb"', "position = [0.0, 1.0, 0.0]", "color = [0.9, 0.6, 0.3]",
                 "trap_color = [0.2, 0.4, 0.9]", ""]
-    if st.get("weirdScene"):
+    if scene.number("weirdScene"):
         out += ["[[objects]]", 'shape = "sdApollonian"', "position = [0.0, 0.0, 0.0]", "color = [0.85, 0.8, 0.7]", ""]
     for shape in template_order(scene):
         out += _object_lines(shape)

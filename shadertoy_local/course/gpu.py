@@ -24,7 +24,7 @@ import numpy as np
 from ..diagnostics import Diagnostic
 from ..errors import ContextError, ProjectError, ShaderCompileError
 from ..textfile import read_source_text
-from .host import MAX_SHAPES, SHAPE_VEC4S, THREAD_COUNT, Camera, host_buffers
+from .host import DEFAULT_CAMERA, MAX_SHAPES, SHAPE_VEC4S, THREAD_COUNT, Camera, host_buffers
 from .scenes_js import TemplateScene
 
 # main.js getModule(gpu, [...]): the files of the module, in order.
@@ -178,7 +178,7 @@ class TemplateRenderer:
                        group(self.layouts[2], [self.shapes, self.shapes_info])]
         self._size = size
 
-    def render_float(self, scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> np.ndarray:
+    def render_float(self, scene: TemplateScene, size: int, time: float, camera: Camera = DEFAULT_CAMERA) -> np.ndarray:
         """The frame buffer after one frame: float32 (size, size, 4), row 0 the top row."""
         if size < THREAD_COUNT or size % THREAD_COUNT:
             raise CourseError(f"size {size}: the template renders square images whose side is a multiple of "
@@ -205,7 +205,7 @@ class TemplateRenderer:
         data = np.frombuffer(queue.read_buffer(self.frame), dtype=np.float32)
         return data.reshape(size, size, 4).copy()
 
-    def render(self, scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> np.ndarray:
+    def render(self, scene: TemplateScene, size: int, time: float, camera: Camera = DEFAULT_CAMERA) -> np.ndarray:
         """One frame as the canvas shows it: uint8 RGB (size, size, 3), row 0 the top row."""
         return to_canvas(self.render_float(scene, size, time, camera))
 

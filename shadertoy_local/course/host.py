@@ -2,7 +2,7 @@
 
 Everything here follows main.js (the template's code wins over any description of it):
 - uniforms: 31 floats in the order of main.js's `uniforms` object; colours packed as RGBToInt(r*255, g*255, b*255)
-  with JavaScript's `<<` and `|` (ToInt32: truncation), so 0.0196 * 255 = 4.99 packs as 4, as in the browser;
+  with JavaScript's `<<` and `|` (ToInt32: truncation, so a GUI colour of 0.5 packs as 127, not 128);
   getScene() sets the scene's settings; epsilon, softShadowMin/Max, the camera and the sun keep main.js's values;
   outlineColor is white (the GUI colour '#FFFFFF' main.js writes at every frame).
 - shapes: spheres, boxes, toruses concatenated; 9 vec4 per shape (transform, radius, rotation, op, color,
@@ -66,6 +66,9 @@ class Camera:
     target: tuple[float, float, float] = (0.0, 1.0, 0.0)
 
 
+DEFAULT_CAMERA = Camera()
+
+
 @dataclass(frozen=True)
 class HostBuffers:
     """The three buffers main.js writes before a frame, as float32 arrays ready to upload."""
@@ -76,21 +79,20 @@ class HostBuffers:
     shape_count: int
 
 
-def uniform_values(scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> dict[str, float]:
+def uniform_values(scene: TemplateScene, size: int, time: float, camera: Camera = DEFAULT_CAMERA) -> dict[str, float]:
     """main.js's uniforms after getScene(scene) and writeUniforms() at `time` seconds, by name."""
     values = dict(UNIFORM_DEFAULTS)
-    st = scene.settings
     for key in SCENE_UNIFORMS:
-        values[key] = float(st[key])  # type: ignore[arg-type]
+        values[key] = scene.number(key)
     values["time"] = float(time)
     values["rez"] = float(size)
     values["camerax"], values["cameray"], values["cameraz"] = camera.position
     values["lookatx"], values["lookaty"], values["lookatz"] = camera.target
-    values["sunColor"] = float(rgb_to_int(st["sunColor"]))  # type: ignore[arg-type]
+    values["sunColor"] = float(rgb_to_int(scene.color("sunColor")))
     values["outlineColor"] = float(rgb_to_int((1.0, 1.0, 1.0)))
-    values["backgroundColor1"] = float(rgb_to_int(st["backgroundColor"]))  # type: ignore[arg-type]
-    values["backgroundColor2"] = float(rgb_to_int(st["backgroundColor2"]))  # type: ignore[arg-type]
-    values["backgroundColor3"] = float(rgb_to_int(st["backgroundColor3"]))  # type: ignore[arg-type]
+    values["backgroundColor1"] = float(rgb_to_int(scene.color("backgroundColor")))
+    values["backgroundColor2"] = float(rgb_to_int(scene.color("backgroundColor2")))
+    values["backgroundColor3"] = float(rgb_to_int(scene.color("backgroundColor3")))
     values["sphereCount"] = float(len(scene.spheres))
     values["boxCount"] = float(len(scene.boxes))
     values["torusCount"] = float(len(scene.toruses))
@@ -102,12 +104,13 @@ def _shape_floats(shape: TemplateShape) -> list[float]:
             *shape.animate_rotation, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 
 
-def host_buffers(scene: TemplateScene, size: int, time: float, camera: Camera = Camera()) -> HostBuffers:
+def host_buffers(scene: TemplateScene, size: int, time: float, camera: Camera = DEFAULT_CAMERA) -> HostBuffers:
     """The uniforms, shapes and shape-info buffers for one frame of `scene`."""
     shapes = [*scene.spheres, *scene.boxes, *scene.toruses]
-    if len(scene.spheres) > 20 or len(scene.boxes) > 20 or len(scene.toruses) > 20:
-        raise ValueError(f"scene {scene.name!r}: the template's buffers hold at most 20 spheres, 20 boxes and "
-                         f"20 toruses (it has {len(scene.spheres)}, {len(scene.boxes)}, {len(scene.toruses)})")
+    if len(shapes) > MAX_SHAPES:
+        # main.js's Float32Array would drop the rest silently while the counts still claim them.
+        raise ValueError(f"scene {scene.name!r}: the template's shape buffer holds {MAX_SHAPES} shapes "
+                         f"(20 + 20 + 20), the scene has {len(shapes)}")
     values = uniform_values(scene, size, time, camera)
     uniforms = np.array([values[name] for name in UNIFORM_NAMES], dtype=np.float32)
     data = np.zeros(MAX_SHAPES * SHAPE_VEC4S * 4, dtype=np.float32)
