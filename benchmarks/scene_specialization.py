@@ -45,8 +45,8 @@ import shadertoy_local as st  # noqa: E402
 from shadertoy_local.cli import parse_size  # noqa: E402
 from shadertoy_local.comparison import compare  # noqa: E402
 from shadertoy_local.context import choose_glsl_version  # noqa: E402
+from shadertoy_local.course.convert import scene_toml, scenes_from_json, slug  # noqa: E402
 from shadertoy_local.scene import SceneError, compile_scene, load_scene, parse_scene_text  # noqa: E402
-from shadertoy_local.scene.course import course_scene_toml, slug  # noqa: E402
 from shadertoy_local.scene.generic import apply_uniforms, generic_shader, generic_uniforms  # noqa: E402
 from shadertoy_local.source import bundled_shader_dir  # noqa: E402
 
@@ -66,17 +66,15 @@ _ROTATION = """    vec4 turn = qFromEulerDeg(uRotation[slot] + uTurn[slot].xyz *
     q = qRotate(qConjugate(turn), q);
 """
 _MOVE = "vec3 q = p - (uPosition[slot] + uMove[slot].xyz * sin(uMove[slot].w * iTime));"
-ABLATIONS = ("generic, no per-step rotation", "and no per-step move", "and one pass without op tests")
+ABLATIONS = ("generic, no per-step rotation", "and no per-step move")
 
 
-def ablation_texts() -> dict[str, str]:
-    base = generic_shader()
+def ablation_texts(defines: tuple[tuple[str, str], ...]) -> dict[str, str]:
+    base = generic_shader(defines)
     assert _ROTATION in base and _MOVE in base, "the generic shader changed: update the ablations"
     no_rotation = base.replace(_ROTATION, "")
     no_move = no_rotation.replace(_MOVE, "vec3 q = p - uPosition[slot];")
-    one_pass = (no_move.replace("for (int op = 0; op < 3; op++) {", "for (int op = 0; op < 1; op++) {")
-                .replace("if (int(uOp[slot].x) != op) continue;", ""))
-    return dict(zip(ABLATIONS, (no_rotation, no_move, one_pass), strict=True))
+    return dict(zip(ABLATIONS, (no_rotation, no_move), strict=True))
 
 
 def default_scenes() -> Path:
@@ -97,9 +95,8 @@ def read_scenes(where: Path) -> list[tuple[str, Any, str | None]]:
             except SceneError as exc:
                 out.append((path.stem, None, f"does not load: {exc}"))
         return out
-    data = json.loads(where.read_text(encoding="utf-8"))
-    for name, scene in data["scenes"].items():
-        text = course_scene_toml(name, scene, data["_defaults"])
+    for scene in scenes_from_json(where):
+        name, text = scene.name, scene_toml(scene)
         try:
             out.append((name, parse_scene_text(text, f"{slug(name)}.toml", fmt="toml"), None))
         except SceneError as exc:
@@ -131,9 +128,9 @@ def bench_scene(ctx, name: str, scene, args, glsl_version: str, run_tag: str) ->
     size = args.size
     uniforms = generic_uniforms(scene)     # ValueError for a scene outside the generic shader
     tag = f"\n// {run_tag} {name} {size[0]}x{size[1]}\n"   # a new text per program: no in-memory cache hit
-    texts = {"compiled": compile_scene(scene), "generic": generic_shader()}
+    texts = {"compiled": compile_scene(scene), "generic": generic_shader(scene.defines)}
     if args.ablate:
-        texts.update(ablation_texts())
+        texts.update(ablation_texts(scene.defines))
     sides = {side: build(ctx, text + tag, f"{name} ({side})", glsl_version, size,
                          None if side == "compiled" else uniforms) for side, text in texts.items()}
     queries = {side: ctx.query(time=True) for side in sides}

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState
+from shadertoy_local.course.convert import import_course
 from shadertoy_local.headless import render
-from shadertoy_local.scene.course import import_course
 
 ROOT = Path(__file__).resolve().parent.parent
 COURSE = ROOT / "shaders" / "course"
 COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
+TEMPLATE = ROOT / "tests" / "course_template"
 SCENES = sorted(COURSE.glob("*.toml"))
 SIZE = (160, 90)
 
@@ -27,8 +28,16 @@ def test_all_course_scenes_and_ours_are_there():
     assert names == expected
 
 
+def test_files_are_the_import_of_the_template(tmp_path):
+    """shaders/course/ is `scene import-course` of the template's own src/scenes.js (tests/course_template)."""
+    written = import_course(TEMPLATE, tmp_path)
+    assert len(written) == 15
+    for path in written:
+        assert (COURSE / path.name).read_text() == path.read_text(), f"{path.name} differs from the import"
+
+
 @pytest.mark.skipif(not COURSE_JSON.is_file(), reason="the course's scene list is not beside this checkout")
-def test_files_are_the_import_of_the_course_data(tmp_path):
+def test_the_json_transcription_imports_the_same(tmp_path):
     for path in import_course(COURSE_JSON, tmp_path):
         assert (COURSE / path.name).read_text() == path.read_text(), f"{path.name} differs from the import"
 

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
+from shadertoy_local.course.convert import import_course
 from shadertoy_local.headless import render
 from shadertoy_local.live import ProgramReloader
 from shadertoy_local.renderer import compile_program
 from shadertoy_local.scene import SceneError, compile_scene, load_scene, parse_scene_text, scene_distance
-from shadertoy_local.scene.course import import_course
 
 ROOT = Path(__file__).resolve().parent.parent
 COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
@@ -230,11 +230,11 @@ def test_import_course_writes_a_scene_per_course_scene(tmp_path):
     union = load_scene(tmp_path / "union.toml")
     assert union.floor.enabled and len(union.objects) == 8 and union.march.epsilon == 0.01
     ops = [o.op for o in union.objects]
-    assert ops == sorted(ops, key=("union", "subtraction", "intersection").index)
+    assert ops == sorted(ops, key=("union", "subtraction", "intersection").index)   # op.x 0 .. 0.09: all unions
     proc = subprocess.run([sys.executable, "-m", "shadertoy_local", "scene", "import-course",
                            str(tmp_path / "missing.json"), "-o", str(tmp_path / "out")], capture_output=True,
                           text=True, timeout=120)
-    assert proc.returncode == 2 and "not a course scene list" in proc.stderr
+    assert proc.returncode == 2 and "missing.json: no such file or folder" in proc.stderr, proc.stderr
 
 
 def test_scene_file_hot_reload(ctx, tmp_path):

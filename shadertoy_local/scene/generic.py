@@ -246,9 +246,11 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 """
 
 
-def generic_shader() -> str:
-    """The generic shader's GLSL text for an image pass: the same for every scene."""
-    return _GENERIC_GLSL.replace("FAR_DISTANCE", _glsl_float(FAR))
+def generic_shader(defines: tuple[tuple[str, str], ...] = ()) -> str:
+    """The generic shader's GLSL text for an image pass: the same for every scene with the same library options
+    (a scene's [defines], e.g. the course scenes' march and normal settings, which are compile-time)."""
+    head = "".join(f"#ifndef {name}\n#define {name} {value}\n#endif\n" for name, value in defines)
+    return head + _GENERIC_GLSL.replace("FAR_DISTANCE", _glsl_float(FAR))
 
 
 def _glsl_float(x: float) -> str:
@@ -375,11 +377,11 @@ def generic_uniforms(scene: Scene) -> dict[str, Any]:
     }
 
 
-def generic_source(glsl_version: str = "300es") -> AssembledSource:
+def generic_source(glsl_version: str = "300es", defines: tuple[tuple[str, str], ...] = ()) -> AssembledSource:
     """The generic shader assembled as an image pass (includes resolved against the bundled library)."""
     from ..source import ShaderSource, assemble_image_pass
 
-    return assemble_image_pass(ShaderSource(generic_shader(), "generic scene shader", bundled_shader_dir()),
+    return assemble_image_pass(ShaderSource(generic_shader(defines), "generic scene shader", bundled_shader_dir()),
                                glsl_version=glsl_version)
 
 
@@ -392,17 +394,31 @@ def apply_uniforms(program: moderngl.Program, values: dict[str, Any]) -> None:
 
 
 class GenericSceneRenderer:
-    """The generic shader compiled once; set_scene() loads a scene's uniforms, then draw/render as ImageRenderer
-    (which sets only the Shadertoy uniforms, so the scene's stay as loaded)."""
+    """The generic shader compiled once per set of [defines]; set_scene() loads a scene's uniforms (compiling again
+    only when its defines differ from the last scene's), then draw/render as ImageRenderer (which sets only the
+    Shadertoy uniforms, so the scene's stay as loaded)."""
 
     def __init__(self, ctx: moderngl.Context, source: AssembledSource | None = None) -> None:
         from ..renderer import ImageRenderer
 
+        self.ctx = ctx
+        self.fixed_source = source is not None
+        self.defines: tuple[tuple[str, str], ...] = ()
         self.image = ImageRenderer(ctx, source or generic_source())
         self.program = self.image.program
 
     def set_scene(self, scene: Scene) -> None:
-        apply_uniforms(self.program, generic_uniforms(scene))
+        values = generic_uniforms(scene)      # first: a scene the shader cannot hold is refused before any compile
+        if scene.defines != self.defines:
+            if self.fixed_source:
+                raise ValueError(f"{scene.name}: the scene's [defines] need the generic shader compiled with them")
+            from ..renderer import ImageRenderer
+
+            self.image.release()
+            self.image = ImageRenderer(self.ctx, generic_source(defines=scene.defines))
+            self.program = self.image.program
+            self.defines = scene.defines
+        apply_uniforms(self.program, values)
 
     def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
         return self.image.draw(state, target)
