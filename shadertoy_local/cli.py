@@ -366,6 +366,10 @@ def build_parser() -> argparse.ArgumentParser:
                                            "its .wgsl files and src/scenes.js on every save")
     course_args(cw, 768, None, "the first, as main.js shows it")
     cw.add_argument("--quit-after", type=int, metavar="N", help="quit after N frames")
+    cw.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate")
+    cw.add_argument("--time", type=_finite_float, metavar="T", help="hold the time uniform at T seconds")
+    cw.add_argument("--screenshot-dir", default=".", metavar="DIR", help="where Ctrl+S writes PNGs")
+    cw.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
     cw.add_argument("--events", action="store_true", help="JSON lines on stdout (as run --events)")
     cw.set_defaults(func=_cmd_course_run)
 
@@ -524,8 +528,9 @@ def _cmd_course_run(args: argparse.Namespace) -> int:
     from .course.live import run_course
 
     key = None if args.scene is None else (int(args.scene) if args.scene.isdigit() else args.scene)
-    return int(run_course(Path(args.template), scene=key, size=args.size, quit_after=args.quit_after,
-                          events=args.events))
+    return int(run_course(Path(args.template), scene=key, size=args.size, fps=args.fps, quit_after=args.quit_after,
+                          events=args.events, time=args.time, screenshot_dir=args.screenshot_dir,
+                          engine=args.engine, force_polling=args.poll))
 
 
 def _cmd_scene_import(args: argparse.Namespace) -> int:

@@ -155,6 +155,7 @@ def test_a_wgsl_error_names_the_file_and_line(tmp_path):
         TemplateRenderer(student)
     diag = info.value.diagnostics[0]
     assert (Path(diag.path or "").name, diag.line) == ("shapes.wgsl", at + 1), info.value
+    assert diag.message.startswith("expected expression"), diag.message    # naga's words, not wgpu's header
     assert "return length(p) - r.w +;" in str(info.value)
 
 

@@ -60,9 +60,7 @@ def render_ours(ctx: moderngl.Context, scene: TemplateScene, size: int, time: fl
 
     parsed = parse_scene_text(scene_toml(scene), f"{scene.name} (converted)", fmt="toml")
     source = ShaderSource(compile_scene(parsed), f"{slug(scene.name)}.glsl", bundled_shader_dir())
-    # wgpu may have made an EGL context of its own current (its GL backend is probed with the others): ours again.
-    with ctx:
-        return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
+    return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
 
 
 def compare_scenes(template: TemplateRenderer, scenes: Sequence[TemplateScene], *, size: int = 384,

@@ -44,6 +44,14 @@ def _import_wgpu() -> Any:
         import wgpu
     except ImportError:
         raise ContextError(f"running the course's WGSL needs wgpu: {INSTALL_HINT}") from None
+    try:
+        # Vulkan, Metal, D3D12 only: probing wgpu's GL backend makes an EGL context of its own current, which
+        # breaks this process's OpenGL context (and wgpu aborts the process when one of ours is current).
+        from wgpu.backends.wgpu_native.extras import set_instance_extras
+
+        set_instance_extras(backends=["Primary"])
+    except Exception:  # the instance exists already (set before), or this wgpu has no such option
+        pass
     return wgpu
 
 
@@ -82,9 +90,12 @@ _NAGA_LOCATION = re.compile(r"wgsl:(\d+):(\d+)")
 def wgsl_diagnostics(message: str, source: ModuleSource) -> list[Diagnostic]:
     """wgpu's (naga's) error text as diagnostics at the right file and line of the template."""
     lines = source.code.split("\n")
-    summary = next((ln.strip() for ln in message.splitlines()
-                    if "error" in ln.lower() and not ln.strip().startswith("In ")), message.strip().splitlines()[0])
-    summary = re.sub(r"^Shader '[^']*' (parsing|validation) error: ", "", summary)
+    lines_of_message = [ln.strip() for ln in message.splitlines() if ln.strip()]
+    # naga's own words follow "Shader '' parsing error:"; wgpu's "Validation Error" / "Caused by:" are headers.
+    summary = next((ln for ln in lines_of_message if re.match(r"Shader '[^']*' \w+ error: ", ln)),
+                   next((ln for ln in lines_of_message if ln not in ("Validation Error", "Caused by:")
+                         and not ln.startswith("In ")), message.strip()))
+    summary = re.sub(r"^Shader '[^']*' \w+ error: ", "", summary)
     found = _NAGA_LOCATION.search(message)
     if not found:
         return [Diagnostic("error", summary)]
