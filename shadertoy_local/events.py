@@ -1,4 +1,4 @@
-"""`--events`: machine-readable JSON lines on stdout, one object per event, for editors and tests."""
+"""What a live window tells: `--events` JSON lines on stdout for editors and tests, and human messages on stderr."""
 
 from __future__ import annotations
 
@@ -24,6 +24,30 @@ class EventStream:
             self._stream.flush()
         except (BrokenPipeError, ValueError):  # the reader went away: stop writing, keep running
             self.enabled = False
+
+
+class Messages:
+    """Human messages on stderr: say() prints; say_once() prints the first occurrence of a kind in full and its
+    repeats as one line with a count, so a frame loop never floods the terminal."""
+
+    def __init__(self, stream: TextIO | None = None) -> None:
+        self._stream = stream or sys.stderr
+        self._repeats: dict[str, int] = {}
+
+    def say(self, text: str) -> None:
+        print(text, file=self._stream, flush=True)
+
+    def say_once(self, key: str, text: str) -> None:
+        count = self._repeats.get(key, 0) + 1
+        self._repeats[key] = count
+        if count == 1:
+            self.say(text)
+        elif count in (2, 10, 100, 1000) or count % 10000 == 0:
+            self.say(f"(the same error again, {count} times so far)")
+
+    def clear(self) -> None:
+        """Forget the repeats (after a recovery, the next error is shown in full again)."""
+        self._repeats.clear()
 
 
 def diagnostics_json(diagnostics: list[Diagnostic]) -> list[dict[str, Any]]:

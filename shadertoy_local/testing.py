@@ -45,8 +45,12 @@ class LiveProcess:
 
     def __init__(self, display: str, shader: Path, *args: str, cwd: Path | None = None) -> None:
         """Start `run SHADER --events ARGS...` on `display` and wait for its start event."""
+        self._launch(display, [sys.executable, "-m", "shadertoy_local", "run", str(shader), "--events", *args],
+                     cwd=cwd, start_timeout=30.0)
+
+    def _launch(self, display: str, cmd: list[str], *, cwd: Path | None, start_timeout: float) -> None:
+        """Start any command that writes --events lines on `display`; wait for its start event."""
         self.display = display
-        cmd = [sys.executable, "-m", "shadertoy_local", "run", str(shader), "--events", *args]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                      env={**os.environ, "DISPLAY": display}, cwd=cwd)
         self.events: list[Event] = []
@@ -54,7 +58,7 @@ class LiveProcess:
         self._cond = threading.Condition()
         threading.Thread(target=self._read, daemon=True).start()
         threading.Thread(target=self._read_err, daemon=True).start()
-        self.start = self.wait_for(lambda e: e["event"] == "start", timeout=30)
+        self.start = self.wait_for(lambda e: e["event"] == "start", timeout=start_timeout)
         self.window_id = str(self.start["window_id"])
 
     def _read(self) -> None:

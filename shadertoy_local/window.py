@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from .errors import ShadertoyLocalError
-from .events import EventStream, diagnostics_json
+from .events import EventStream, Messages, diagnostics_json
 from .frame import Clock, FrameState, Tick, idate_now
 from .input import GLFW_TO_KEYCODE, KeyboardState, MouseState
 from .live import ProgramReloader, ReloadResult
@@ -81,22 +81,9 @@ class LiveWindow:
         self._gpu_ms = 0.0
         self._title_at = 0.0
         self._frames_since_title = 0
-        self._repeats: dict[str, int] = {}
+        self.messages = Messages(self.err)
         self._last_size = options.size
         self.frames_drawn = 0
-
-    # ---- messages -------------------------------------------------------------------------------------------
-    def say(self, text: str) -> None:
-        print(text, file=self.err, flush=True)
-
-    def say_once(self, key: str, text: str) -> None:
-        """The first occurrence in full, later ones as one line with a count (the loop never floods)."""
-        count = self._repeats.get(key, 0) + 1
-        self._repeats[key] = count
-        if count == 1:
-            self.say(text)
-        elif count in (2, 10, 100, 1000) or count % 10000 == 0:
-            self.say(f"(the same error again, {count} times so far)")
 
     # ---- setup ----------------------------------------------------------------------------------------------
     def run(self) -> int:
@@ -121,10 +108,10 @@ class LiveWindow:
         self._install_callbacks()
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
         self.watcher = DependencyWatcher(self._on_files_changed, force_polling=self.options.force_polling,
-                                         on_notice=self.say)
+                                         on_notice=self.messages.say)
         try:
             fb = glfw.get_framebuffer_size(self.window)
-            self.say(f"shadertoy-local run: {self.options.shader} ({fb[0]}x{fb[1]}, GLSL {glsl_version}, "
+            self.messages.say(f"shadertoy-local run: {self.options.shader} ({fb[0]}x{fb[1]}, GLSL {glsl_version}, "
                      f"{self.ctx.info['GL_RENDERER']}; watching files: {self.watcher.mode})\n{CONTROLS}")
             self.events.emit("start", file=str(self.options.shader), width=fb[0], height=fb[1],
                              renderer=self.ctx.info["GL_RENDERER"], glsl_version=glsl_version,
@@ -216,13 +203,13 @@ class LiveWindow:
         if key == glfw.KEY_P:
             if clock.paused:
                 clock.resume()
-                self.say("resumed")
+                self.messages.say("resumed")
             else:
                 clock.pause()
-                self.say(f"paused at iTime {clock.time:.3f}, iFrame {clock.frame}")
+                self.messages.say(f"paused at iTime {clock.time:.3f}, iFrame {clock.frame}")
         elif key == glfw.KEY_R:
             clock.reset()
-            self.say("reset: iTime 0, iFrame 0")
+            self.messages.say("reset: iTime 0, iFrame 0")
         elif key == glfw.KEY_PERIOD:
             clock.pause()
             self._render(clock.step())
@@ -247,7 +234,7 @@ class LiveWindow:
             monitor = glfw.get_primary_monitor()
             mode = glfw.get_video_mode(monitor) if monitor else None
             if mode is None:
-                self.say("fullscreen: no monitor found")
+                self.messages.say("fullscreen: no monitor found")
                 return
             self._fullscreen_restore = (*glfw.get_window_pos(self.window), *glfw.get_window_size(self.window))
             glfw.set_window_monitor(self.window, monitor, 0, 0, mode.size.width, mode.size.height,
@@ -264,12 +251,12 @@ class LiveWindow:
         renderer = self.reloader.renderer
         tick = self.clock.last
         if renderer is None or tick is None:
-            self.say("screenshot: nothing drawn yet")
+            self.messages.say("screenshot: nothing drawn yet")
             return
         try:
             image = renderer.read(self._last_size, "rgba8")  # exactly the frame on screen
         except RenderError as exc:
-            self.say(f"screenshot: {exc}")
+            self.messages.say(f"screenshot: {exc}")
             return
         stem = f"{self.options.shader.stem}_{tick.frame:05d}"
         path = self.options.screenshot_dir / f"{stem}.png"
@@ -280,9 +267,9 @@ class LiveWindow:
         try:
             write_png(path, image)
         except OutputError as exc:
-            self.say(f"screenshot failed: {exc}")
+            self.messages.say(f"screenshot failed: {exc}")
             return
-        self.say(f"screenshot: {path}")
+        self.messages.say(f"screenshot: {path}")
         self.events.emit("screenshot", path=str(path), frame=tick.frame)
 
     def _apply(self, result: ReloadResult) -> None:
@@ -291,16 +278,16 @@ class LiveWindow:
         if result.kind == "reloaded":
             if self.options.reset_on_reload:
                 self.clock.reset()
-            self._repeats.clear()
+            self.messages.clear()
             for warning in result.warnings:
-                self.say(f"warning: {warning}")
-            self.say(f"reloaded {file} in {result.ms:.0f} ms")
+                self.messages.say(f"warning: {warning}")
+            self.messages.say(f"reloaded {file} in {result.ms:.0f} ms")
             self.events.emit("reloaded", file=file, ms=round(result.ms, 2))
         elif result.kind == "error":
-            self.say(result.message)
+            self.messages.say(result.message)
             self.events.emit("error", file=file, diagnostics=diagnostics_json(result.diagnostics))
         elif result.kind == "unreadable":
-            self.say(f"warning: {result.message}")
+            self.messages.say(f"warning: {result.message}")
             self.events.emit("warning", file=file, message=result.message)
         self._want_redraw()
 
@@ -325,7 +312,7 @@ class LiveWindow:
             try:
                 self._render(tick)
             except ShadertoyLocalError as exc:  # e.g. a fullscreen size the GL cannot render
-                self.say_once(type(exc).__name__, f"error: {exc}")
+                self.messages.say_once(type(exc).__name__, f"error: {exc}")
                 glfw.wait_events_timeout(0.1)
             if interval:
                 next_frame = max(next_frame + interval, time.perf_counter())

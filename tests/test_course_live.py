@@ -13,7 +13,6 @@ import os
 import shutil
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -49,18 +48,9 @@ class CourseProcess(LiveProcess):
     """run_course(..., events=True, trace=True) in a child process, its events collected as LiveProcess does."""
 
     def __init__(self, display: str, template: Path, **options: object) -> None:
-        self.display = display
         kwargs = {"size": SIZE, "time": T, "events": True, "trace": True, "engine": "python", **options}
-        self.proc = subprocess.Popen([sys.executable, "-c", _RUNNER, str(template), json.dumps(kwargs)],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                     env={**os.environ, "DISPLAY": display}, cwd=template)
-        self.events: list[dict] = []
-        self.stderr: list[str] = []
-        self._cond = threading.Condition()
-        threading.Thread(target=self._read, daemon=True).start()
-        threading.Thread(target=self._read_err, daemon=True).start()
-        self.start = self.wait_for(lambda e: e["event"] == "start", timeout=60)
-        self.window_id = str(self.start["window_id"])
+        self._launch(display, [sys.executable, "-c", _RUNNER, str(template), json.dumps(kwargs)], cwd=template,
+                     start_timeout=60.0)
 
     def title(self) -> str:
         return subprocess.run(["xdotool", "getwindowname", self.window_id], capture_output=True, text=True,

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..diagnostics import Diagnostic
 from ..errors import ProjectError, ShaderCompileError, ShadertoyLocalError
-from ..events import EventStream, diagnostics_json
+from ..events import EventStream, Messages, diagnostics_json
 from ..watch import DependencyWatcher
 from .gpu import MODULE_FILES, CourseError, TemplateRenderer
 from .host import THREAD_COUNT, Camera
@@ -155,7 +155,7 @@ class CourseWindow:
         self._digests: dict[Path, str] = {}
         self._files_changed = False
         self._woken = False                 # a key was handled: an idle wait ends early
-        self._repeats: dict[str, int] = {}
+        self.messages = Messages(self.err)
         self._title = ""
         self.image: np.ndarray | None = None   # the last rendered image: what the window shows
         self.frames_drawn = 0
@@ -166,20 +166,9 @@ class CourseWindow:
         self.texture: Any = None
 
     # ---- messages -------------------------------------------------------------------------------------------
-    def say(self, text: str) -> None:
-        print(text, file=self.err, flush=True)
-
-    def say_once(self, key: str, text: str) -> None:
-        """The first occurrence in full, later ones as one line with a count (the loop never floods)."""
-        count = self._repeats.get(key, 0) + 1
-        self._repeats[key] = count
-        if count == 1:
-            self.say(text)
-        elif count in (2, 10, 100, 1000) or count % 10000 == 0:
-            self.say(f"(the same error again, {count} times so far)")
 
     def _report(self, diagnostics: list[Diagnostic]) -> None:
-        self.say("\n".join(d.format() for d in diagnostics))
+        self.messages.say("\n".join(d.format() for d in diagnostics))
         file = next((d.path for d in diagnostics if d.path), str(self.template_dir))
         self.events.emit("error", file=file, diagnostics=diagnostics_json(diagnostics))
 
@@ -256,7 +245,7 @@ class CourseWindow:
         self.scenes, self.scene_index, self._wanted_scene = scenes, index, None
         self._generation += 1
         if old is not None and self.scene_name != old:
-            self.say(f"scene {old!r} is gone from {self.scenes_path}; showing {self.scene_name!r}")
+            self.messages.say(f"scene {old!r} is gone from {self.scenes_path}; showing {self.scene_name!r}")
         if not initial and self.scene_name != old:   # the start event names the first scene
             self.events.emit("scene", name=self.scene_name, index=self.scene_index)
 
@@ -266,16 +255,16 @@ class CourseWindow:
             if self._wgsl_error:
                 self._report(self._wgsl_error)
             else:
-                self._repeats.clear()
+                self.messages.clear()
                 shown = ", ".join(p.name for p in wgsl_files)
-                self.say(f"{self._compile_what} {shown} in {self._compile_ms:.0f} ms")
+                self.messages.say(f"{self._compile_what} {shown} in {self._compile_ms:.0f} ms")
                 self.events.emit("reloaded", file=str(wgsl_files[0]), files=[str(p) for p in wgsl_files],
                                  ms=round(self._compile_ms, 2))
         if scenes:
             if self._scenes_error:
                 self._report(self._scenes_error)
             else:
-                self.say(f"read {len(self.scenes)} scenes from {self.scenes_path} in {self._scenes_ms:.0f} ms")
+                self.messages.say(f"read {len(self.scenes)} scenes from {self.scenes_path} in {self._scenes_ms:.0f} ms")
                 self.events.emit("reloaded", file=str(self.scenes_path), files=[str(self.scenes_path)],
                                  ms=round(self._scenes_ms, 2), scenes=[s.name for s in self.scenes])
 
@@ -310,10 +299,11 @@ class CourseWindow:
         self.vao = ctx.vertex_array(self.program, [])
         glfw.set_key_callback(self.window, self._on_key)
         previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-        watcher = DependencyWatcher(self._on_files_changed, force_polling=self.force_polling, on_notice=self.say)
+        watcher = DependencyWatcher(self._on_files_changed, force_polling=self.force_polling,
+                                    on_notice=self.messages.say)
         try:
             adapter = self.renderer.adapter_name if self.renderer else "none (the WGSL did not compile)"
-            self.say(f"shadertoy-local course run: {self.template_dir} ({self.size}x{self.size}, {adapter}; "
+            self.messages.say(f"shadertoy-local course run: {self.template_dir} ({self.size}x{self.size}, {adapter}; "
                      f"watching files: {watcher.mode})\n{CONTROLS}")
             self.events.emit("start", template=str(self.template_dir), scene=self.scene_name,
                              scenes=[s.name for s in self.scenes], width=self.size, height=self.size,
@@ -365,23 +355,23 @@ class CourseWindow:
         glfw = self.glfw
         if key in (glfw.KEY_N, glfw.KEY_B) and self.scenes:
             self.scene_index = (self.scene_index + (1 if key == glfw.KEY_N else -1)) % len(self.scenes)
-            self.say(f"scene {self.scene_index}: {self.scene_name}")
+            self.messages.say(f"scene {self.scene_index}: {self.scene_name}")
             self.events.emit("scene", name=self.scene_name, index=self.scene_index)
         elif key == glfw.KEY_R:
             self.camera = Camera()
             now = _time.perf_counter()
             self._start = now
             self._paused_at = now if self._paused_at is not None else None
-            self.say("reset: camera at (0, 1, -6) looking at (0, 1, 0), time 0")
+            self.messages.say("reset: camera at (0, 1, -6) looking at (0, 1, 0), time 0")
         elif key == glfw.KEY_P:
             now = _time.perf_counter()
             if self._paused_at is None:
                 self._paused_at = now
-                self.say(f"paused at time {self._now():.3f}")
+                self.messages.say(f"paused at time {self._now():.3f}")
             else:
                 self._start += now - self._paused_at
                 self._paused_at = None
-                self.say("resumed")
+                self.messages.say("resumed")
         elif key == glfw.KEY_S:
             self._screenshot()
         elif key == glfw.KEY_Q:
@@ -392,7 +382,7 @@ class CourseWindow:
         from ..errors import OutputError
 
         if self.image is None:
-            self.say("screenshot: nothing rendered yet")
+            self.messages.say("screenshot: nothing rendered yet")
             return
         stem = f"{self.scene_name}_{self.frames_drawn:05d}"
         path, n = self.screenshot_dir / f"{stem}.png", 1
@@ -402,9 +392,9 @@ class CourseWindow:
         try:
             write_png(path, self.image)
         except OutputError as exc:
-            self.say(f"screenshot failed: {exc}")
+            self.messages.say(f"screenshot failed: {exc}")
             return
-        self.say(f"screenshot: {path}")
+        self.messages.say(f"screenshot: {path}")
         self.events.emit("screenshot", path=str(path), scene=self.scene_name, frame=self.frames_drawn)
 
     # ---- the loop -------------------------------------------------------------------------------------------
@@ -461,7 +451,7 @@ class CourseWindow:
             image = self.renderer.render(self.scenes[self.scene_index], self.size, t, self.camera)
         except (ShadertoyLocalError, self.renderer.wgpu.GPUError) as exc:
             self._render_failed = True
-            self.say_once(f"render {self.scene_name}", f"error: {exc}")
+            self.messages.say_once(f"render {self.scene_name}", f"error: {exc}")
             return
         self._render_failed = False
         self._rendered, self.image = inputs, image
