@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from shadertoy_local.cli import main
+from shadertoy_local.course.compare import ANIMATED_MIN_PSNR, STILL_MIN_PSNR
 from shadertoy_local.course.convert import library_rotation, template_order
 from shadertoy_local.course.host import UNIFORM_DEFAULTS, UNIFORM_NAMES, host_buffers, rgb_to_int
 from shadertoy_local.course.scenes_js import read_scene, read_scenes
@@ -28,7 +29,7 @@ TIME = 1.0
 # Measured on llvmpipe/lavapipe with our completion (docs/course.md has the table). The Fractal is the exception:
 # the template's raw Mandelbulb estimate overshoots from the course camera into the bulb, whose interior orbits
 # differ between two float32 implementations; its colours and silhouette agree (flat shading 38.7 dB).
-STILL_DB, ANIMATED_DB, FRACTAL_DB = 30.0, 25.0, 24.0
+FRACTAL_DB = 24.0
 
 try:
     from shadertoy_local.course.gpu import TemplateRenderer
@@ -115,7 +116,7 @@ def test_course_compare_reproduces_every_scene(renderer, session_ctx, scene):
     from shadertoy_local.course.compare import compare_scenes
 
     result = compare_scenes(renderer, [scene], size=SIZE, time=TIME, ctx=session_ctx)[0]
-    floor = FRACTAL_DB if scene.name == "Fractal" else ANIMATED_DB if result.animated else STILL_DB
+    floor = FRACTAL_DB if scene.name == "Fractal" else ANIMATED_MIN_PSNR if result.animated else STILL_MIN_PSNR
     assert result.ours.std() > 5.0 and result.template.std() > 5.0, "a flat image would prove nothing"
     assert result.psnr >= floor, f"{scene.name}: {result.psnr:.1f} dB < {floor} dB"
 
@@ -138,7 +139,7 @@ def test_the_comparison_sees_a_forgotten_rotation(tmp_path, session_ctx):
                                    "let q = p;\n  return length(vec2f"))
     result = compare_scenes(TemplateRenderer(student), [read_scene(student, "Rotation")], size=SIZE, time=TIME,
                             ctx=session_ctx)[0]
-    assert result.psnr < STILL_DB and not result.passed, result.psnr
+    assert result.psnr < STILL_MIN_PSNR and not result.passed, result.psnr
 
 
 @needs_wgpu

@@ -58,7 +58,7 @@ KIND_ORDER = ("Sphere", "Box", "Torus")        # main.js: shapes = spheres.conca
 def _n(x: float) -> str:
     """The shortest text that reads back as the same float (the data's 5/255 colours stay exact)."""
     text = repr(float(x))
-    return text if re.search(r"[.en]", text) else text + ".0"
+    return text if re.search(r"[.e]", text) else text + ".0"
 
 
 def _v(values: Any) -> str:

@@ -124,22 +124,8 @@ class TemplateRenderer:
                                "apt-get install mesa-vulkan-drivers)")
         self.adapter_info = dict(adapter.info)
         self.device = adapter.request_device_sync()
-        self._size = 0
-        self._compile()
-
-    @property
-    def adapter_name(self) -> str:
-        """The adapter as wgpu names it, e.g. 'llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)'."""
-        return f"{self.adapter_info.get('device', '?')} ({self.adapter_info.get('backend_type', '?')})"
-
-    def _compile(self) -> None:
+        # Layouts and buffers are main.js's and do not depend on the WGSL: made once, kept across reloads.
         wgpu = self.wgpu
-        self.source = module_source(self.template_dir)
-        try:
-            module = self.device.create_shader_module(code=self.source.code)
-        except wgpu.GPUError as exc:
-            diags = wgsl_diagnostics(str(exc), self.source)
-            raise ShaderCompileError("\n".join(d.format() for d in diags), diags, str(exc)) from None
         storage = {"type": wgpu.BufferBindingType.storage}
 
         def layout(count: int) -> Any:
@@ -147,32 +133,33 @@ class TemplateRenderer:
                 {"binding": i, "visibility": wgpu.ShaderStage.COMPUTE, "buffer": storage} for i in range(count)])
 
         self.layouts = [layout(1), layout(1), layout(2)]
-        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=self.layouts)
-        try:
-            self.preprocess = self.device.create_compute_pipeline(
-                layout=pipeline_layout, compute={"module": module, "entry_point": "preprocess"})
-            self.render_kernel = self.device.create_compute_pipeline(
-                layout=pipeline_layout, compute={"module": module, "entry_point": "render"})
-        except wgpu.GPUError as exc:
-            diags = wgsl_diagnostics(str(exc), self.source)
-            raise ShaderCompileError("\n".join(d.format() for d in diags), diags, str(exc)) from None
+        self.pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=self.layouts)
         usage = wgpu.BufferUsage
         self.uniforms = self.device.create_buffer(size=31 * 4, usage=usage.STORAGE | usage.COPY_DST)
         self.shapes = self.device.create_buffer(size=MAX_SHAPES * SHAPE_VEC4S * 16,
                                                 usage=usage.STORAGE | usage.COPY_DST)
         self.shapes_info = self.device.create_buffer(size=MAX_SHAPES * 16, usage=usage.STORAGE | usage.COPY_DST)
         self._size = 0
+        self.reload()
+
+    @property
+    def adapter_name(self) -> str:
+        """The adapter as wgpu names it, e.g. 'llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)'."""
+        return f"{self.adapter_info.get('device', '?')} ({self.adapter_info.get('backend_type', '?')})"
 
     def reload(self) -> None:
-        """Compile the template's WGSL again (after an edit); on an error the previous program stays."""
-        old = (self.source, self.layouts, self.preprocess, self.render_kernel, self.uniforms, self.shapes,
-               self.shapes_info, self._size)
+        """Compile the template's WGSL (again, after an edit); on an error the previous program stays."""
+        source = module_source(self.template_dir)
         try:
-            self._compile()
-        except ShaderCompileError:
-            (self.source, self.layouts, self.preprocess, self.render_kernel, self.uniforms, self.shapes,
-             self.shapes_info, self._size) = old
-            raise
+            module = self.device.create_shader_module(code=source.code)
+            preprocess = self.device.create_compute_pipeline(
+                layout=self.pipeline_layout, compute={"module": module, "entry_point": "preprocess"})
+            render = self.device.create_compute_pipeline(
+                layout=self.pipeline_layout, compute={"module": module, "entry_point": "render"})
+        except self.wgpu.GPUError as exc:
+            diags = wgsl_diagnostics(str(exc), source)
+            raise ShaderCompileError("\n".join(d.format() for d in diags), diags, str(exc)) from None
+        self.source, self.preprocess, self.render_kernel = source, preprocess, render
 
     def _frame_buffer(self, size: int) -> None:
         if size == self._size:

@@ -421,16 +421,12 @@ def _defines(t: _Table) -> tuple[tuple[str, str], ...]:
         if isinstance(value, bool):
             text = "1" if value else "0"
         elif isinstance(value, (int, float)) and math.isfinite(value):
-            text = repr(value) if isinstance(value, int) else _glsl_float(value)
+            text = repr(value)   # an int stays an int; a finite float's repr has a "." or an "e": a GLSL float
         else:
             t.ctx.fail(where, f"expected a number or true/false (the value of #define {key}), got {_short(value)}")
         out.append((key, text))
     return tuple(out)
 
-
-def _glsl_float(x: float) -> str:
-    text = repr(float(x))
-    return text if re.search(r"[.e]", text) else text + ".0"
 
 
 def _object(t: _Table) -> SceneObject:
