@@ -462,6 +462,11 @@ def parse_template_size(text: str) -> int:
     return n
 
 
+def _scene_key(text: str) -> str | int:
+    """--scene: an index into src/scenes.js's list when it is a whole number, else a name."""
+    return int(text) if text.isdigit() else text
+
+
 def _course_scenes(args: argparse.Namespace, default_all: bool) -> list[TemplateScene]:
     from .course.scenes_js import read_scene, read_scenes
 
@@ -469,8 +474,7 @@ def _course_scenes(args: argparse.Namespace, default_all: bool) -> list[Template
     if not (template / "src" / "scenes.js").is_file():
         raise ShadertoyLocalError(f"{template}: not a course template checkout (no src/scenes.js in it)")
     if args.scene is not None:
-        key: str | int = int(args.scene) if args.scene.isdigit() else args.scene
-        return [read_scene(template, key, engine=args.engine)]
+        return [read_scene(template, _scene_key(args.scene), engine=args.engine)]
     scenes = read_scenes(template, engine=args.engine)
     return scenes if default_all or getattr(args, "all", False) else scenes[:1]
 
@@ -527,7 +531,7 @@ def _cmd_course_compare(args: argparse.Namespace) -> int:
 def _cmd_course_run(args: argparse.Namespace) -> int:
     from .course.live import run_course
 
-    key = None if args.scene is None else (int(args.scene) if args.scene.isdigit() else args.scene)
+    key = None if args.scene is None else _scene_key(args.scene)
     return int(run_course(Path(args.template), scene=key, size=args.size, fps=args.fps, quit_after=args.quit_after,
                           events=args.events, time=args.time, screenshot_dir=args.screenshot_dir,
                           engine=args.engine, force_polling=args.poll))

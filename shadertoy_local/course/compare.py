@@ -20,6 +20,8 @@ from .scenes_js import TemplateScene
 if TYPE_CHECKING:
     import moderngl
 
+    from ..scene.model import Scene
+
 # What a reproduced scene reaches against this tool's reading of it (measured with our own completion of the
 # template, tests/course_template/, at 384x384, t = 1 s; tests/test_course.py holds the same numbers).
 STILL_MIN_PSNR = 30.0
@@ -45,21 +47,20 @@ class SceneComparison:
         return self.psnr >= self.threshold
 
 
-def is_animated(scene: TemplateScene) -> bool:
-    """Whether any shape moves or turns (animate_* with a speed and an amplitude)."""
-    return any(a[3] != 0.0 and any(a[:3]) for s in (*scene.spheres, *scene.boxes, *scene.toruses)
-               for a in (s.animate_transform, s.animate_rotation))
+def converted(scene: TemplateScene) -> Scene:
+    """The template scene as this tool reads it: converted with the course's readings and parsed."""
+    from ..scene.model import parse_scene_text
+
+    return parse_scene_text(scene_toml(scene), f"{scene.name} (converted)", fmt="toml")
 
 
-def render_ours(ctx: moderngl.Context, scene: TemplateScene, size: int, time: float) -> np.ndarray:
-    """The scene converted (course readings) and compiled by this tool, rendered on ctx: uint8 RGB."""
+def render_ours(ctx: moderngl.Context, scene: Scene, size: int, time: float) -> np.ndarray:
+    """A scene compiled by this tool, rendered on ctx: uint8 RGB."""
     from ..headless import render
     from ..scene.glsl import compile_scene
-    from ..scene.model import parse_scene_text
     from ..source import ShaderSource, bundled_shader_dir
 
-    parsed = parse_scene_text(scene_toml(scene), f"{scene.name} (converted)", fmt="toml")
-    source = ShaderSource(compile_scene(parsed), f"{slug(scene.name)}.glsl", bundled_shader_dir())
+    source = ShaderSource(compile_scene(scene), f"{slug(scene.name)}.glsl", bundled_shader_dir())
     return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
 
 
@@ -73,8 +74,9 @@ def compare_scenes(template: TemplateRenderer, scenes: Sequence[TemplateScene], 
     out = []
     for scene in scenes:
         theirs = template.render(scene, size, time)
-        ours = render_ours(ctx, scene, size, time)
-        result = SceneComparison(scene.name, is_animated(scene), compare(theirs, ours).psnr, theirs, ours)
+        ours_scene = converted(scene)
+        ours = render_ours(ctx, ours_scene, size, time)
+        result = SceneComparison(scene.name, ours_scene.animated, compare(theirs, ours).psnr, theirs, ours)
         out.append(result)
         if progress:
             progress(result)
