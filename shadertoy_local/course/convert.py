@@ -29,21 +29,25 @@ from pathlib import Path
 from typing import Any
 
 from ..scene.model import SceneError, parse_scene_text
+from .host import UNIFORM_DEFAULTS
 from .scenes_js import TemplateScene, TemplateShape, read_scenes
 
 Vec3 = tuple[float, float, float]
+
+
+_U = UNIFORM_DEFAULTS     # main.js's uniforms table (host.py; tests/test_course.py reads it out of main.js)
 
 
 @dataclass(frozen=True)
 class TemplateDefaults:
     """What main.js sets before any scene: its uniforms table and the constants of raymarcher.wgsl."""
 
-    camera: Vec3 = (0.0, 1.0, -6.0)            # uniforms camerax/y/z
-    target: Vec3 = (0.0, 1.0, 0.0)             # uniforms lookatx/y/z
-    sun: Vec3 = (4.87, 25.34, -28.97)          # uniforms sunx/y/z
-    epsilon: float = 0.01                      # uniforms epsilon
-    shadow_min: float = 0.001                  # uniforms softShadowMin
-    shadow_max: float = 5.0                    # uniforms softShadowMax
+    camera: Vec3 = (_U["camerax"], _U["cameray"], _U["cameraz"])
+    target: Vec3 = (_U["lookatx"], _U["lookaty"], _U["lookatz"])
+    sun: Vec3 = (_U["sunx"], _U["suny"], _U["sunz"])
+    epsilon: float = _U["epsilon"]
+    shadow_min: float = _U["softShadowMin"]
+    shadow_max: float = _U["softShadowMax"]
     max_dist: float = 1000.0                   # raymarcher.wgsl MAX_DIST
     gamma: float = 0.4545                      # utils.wgsl linear_to_gamma_channel
     outline_color: Vec3 = (1.0, 1.0, 1.0)      # main.js outlineColor '#FFFFFF'
@@ -52,7 +56,6 @@ class TemplateDefaults:
 
 
 TEMPLATE = TemplateDefaults()
-KIND_ORDER = ("Sphere", "Box", "Torus")        # main.js: shapes = spheres.concat(boxes).concat(toruses)
 
 
 def _n(x: float) -> str:

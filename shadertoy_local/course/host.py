@@ -62,8 +62,10 @@ def rgb_to_int(color: tuple[float, ...]) -> int:
 class Camera:
     """The template's camera uniforms (WASD/QE and the arrows move them in the browser)."""
 
-    position: tuple[float, float, float] = (0.0, 1.0, -6.0)
-    target: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    position: tuple[float, float, float] = (UNIFORM_DEFAULTS["camerax"], UNIFORM_DEFAULTS["cameray"],
+                                            UNIFORM_DEFAULTS["cameraz"])
+    target: tuple[float, float, float] = (UNIFORM_DEFAULTS["lookatx"], UNIFORM_DEFAULTS["lookaty"],
+                                          UNIFORM_DEFAULTS["lookatz"])
 
 
 DEFAULT_CAMERA = Camera()
