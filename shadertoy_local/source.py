@@ -17,11 +17,25 @@ Line numbering: every file gets its own block of LINE_BLOCK line numbers (`#line
 lines), so the reported line number alone names the file and line. The source-string number is also set
 but never trusted: Mesa prints 0 for semantic errors whatever `#line` said. `#line N` numbers the NEXT line.
 
+Where Mesa is stricter than the site (whose WebGL2 runs on desktop GPUs through ANGLE), the assembly makes it
+behave as the site does, without moving any of the user's lines or columns:
+- Precision: desktop GPUs ignore precision qualifiers, while Mesa honours them (lowp/mediump floats and ES's default
+  lowp sampler2D/samplerCube come back as half floats). Under 300 es the header declares every float, int and
+  sampler type highp, and `#define lowp highp` / `#define mediump highp` make the user's own qualifiers highp too.
+- The entry point's colour: an `out` parameter is undefined on entry in GLSL; WebGL's compiler zero-initialises it.
+  The entry function's body gets `fragColor = vec4(0.0);` right after its opening brace. Anything after the
+  brace on that line moves to a next line with a `#line`, behind as many empty statements (`;`) as the brace's
+  column: Mesa's preprocessor collapses leading spaces, so only visible characters keep its columns right.
+- Extension macros of ESSL 1.00 (GL_OES_standard_derivatives, ...) that Mesa still defines under 300 es and ANGLE
+  does not: in `#if`/`#ifdef`/`#ifndef`/`#elif` lines they are renamed to an undefined NO_ name of the same
+  length, so `#ifdef GL_OES_standard_derivatives` blocks are skipped as on the site.
+
 Includes: `#include "rel.glsl"` looks beside the including file, then on the search path; `#include
 <name.glsl>` looks on the search path only: each include directory in order, then the bundled library.
 Include-once rule: a file (by resolved real path) is inserted the first time it is included in a pass and
 skipped afterwards, like an implied `#pragma once`. Includes are expanded before the GLSL preprocessor runs,
-so an `#include` inside `#if 0` still counts. Including a file that is being included (a cycle) is an error.
+so an `#include` inside `#if 0` still counts. Including a file that is being included (a cycle) is an error,
+and so is nesting includes more than MAX_INCLUDE_DEPTH deep.
 """
 
 from __future__ import annotations
@@ -32,6 +46,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import validate
 from .diagnostics import Diagnostic
 from .errors import IncludeError, ProjectError
 from .textfile import read_source_text
@@ -42,6 +57,13 @@ HEADER_PATH = "<shadertoy header>"
 HOST_MAIN_PATH = "<shadertoy main>"
 DEFINES_PATH = "<defines>"
 
+MAX_INCLUDE_DEPTH = 200
+# ESSL 1.00 extensions whose macros Mesa defines under 300 es but ANGLE (WebGL2) does not.
+ESSL1_EXTENSION_MACROS = ("GL_OES_standard_derivatives", "GL_EXT_frag_depth", "GL_EXT_draw_buffers",
+                          "GL_EXT_shader_texture_lod", "GL_OES_texture_3D", "GL_OES_EGL_image_external",
+                          "GL_EXT_shader_framebuffer_fetch")
+_CONDITIONAL = re.compile(r'^\s*#\s*(?:if|ifdef|ifndef|elif)\b')
+_ESSL1_MACRO = re.compile(r'\bGL_(' + '|'.join(m[3:] for m in ESSL1_EXTENSION_MACROS) + r')\b')
 _INCLUDE = re.compile(r'^\s*#\s*include\b(?P<rest>.*)$')
 _INCLUDE_NAME = re.compile(r'^\s*(?:"(?P<quoted>[^"]+)"|<(?P<angled>[^>]+)>)\s*(?://.*|/\*.*)?$')
 
@@ -152,7 +174,9 @@ def header_text(glsl_version: str, channel_types: Sequence[str] = ("2D", "2D", "
     """Everything after `#version` and before Common: precision, uniforms, defines."""
     lines = []
     if glsl_version == "300es":
-        lines += ["precision highp float;", "precision highp int;", "precision mediump sampler3D;"]
+        lines += ["precision highp float;", "precision highp int;", "precision highp sampler2D;",
+                  "precision highp samplerCube;", "precision highp sampler3D;",
+                  "#define lowp highp", "#define mediump highp"]
     lines.append(_SOUND_UNIFORMS if kind == "sound" else _UNIFORMS)
     for i, sampler in enumerate(channel_types):
         if sampler not in SAMPLER_TYPES:
@@ -169,6 +193,11 @@ class ShaderSource:
     text: str
     path: str = "<string>"
     base_dir: Path = field(default_factory=Path.cwd)
+
+    def __post_init__(self) -> None:
+        validate.instance("ShaderSource text", self.text, str, " of GLSL code (read files with from_file)")
+        object.__setattr__(self, "path", str(validate.path("ShaderSource path", self.path)))
+        object.__setattr__(self, "base_dir", validate.path("ShaderSource base_dir", self.base_dir))
 
     @classmethod
     def from_file(cls, path: str | os.PathLike[str]) -> ShaderSource:
@@ -280,12 +309,50 @@ def scan_comments(line: str, in_block: bool) -> bool:
     return in_block
 
 
-class _Expander:
-    """Expands #include recursively into output lines with #line directives."""
+def blank_comments(text: str) -> str:
+    """`text` with every comment character replaced by a space (newlines kept), so offsets stay the same."""
+    out, i, n = list(text), 0, len(text)
+    while i < n:
+        if text.startswith("//", i):
+            end = text.find("\n", i)
+            end = n if end < 0 else end
+        elif text.startswith("/*", i):
+            end = text.find("*/", i + 2)
+            end = n if end < 0 else end + 2
+        else:
+            i += 1
+            continue
+        for j in range(i, end):
+            if out[j] != "\n":
+                out[j] = " "
+        i = end
+    return "".join(out)
 
-    def __init__(self, include_dirs: Sequence[Path], line_map: LineMap) -> None:
+
+def entry_body_start(text: str, entry: str) -> tuple[int, int, str] | None:
+    """(line, column, colour parameter) of the opening brace of `void ENTRY(out vec4 NAME, ...) {` in `text`
+    (line 1-based, column 0-based), or None when the file does not define it."""
+    pattern = (r"\bvoid\s+" + re.escape(entry) + r"\s*\(\s*out\s+(?:(?:highp|mediump|lowp)\s+)?vec4\s+"
+               r"(?P<name>[A-Za-z_]\w*)[^;{}]*\)\s*\{")
+    m = re.search(pattern, blank_comments(text))
+    if m is None:
+        return None
+    brace = m.end() - 1
+    line_start = text.rfind("\n", 0, brace) + 1
+    return text.count("\n", 0, brace) + 1, brace - line_start, m["name"]
+
+
+class _Expander:
+    """Expands #include recursively into output lines with #line directives.
+
+    With `site_rules`, ESSL 1.00 extension macros are hidden from conditionals and the colour parameter of the
+    `entry` function (if given) is zero-initialised, as on the site (see the module doc)."""
+
+    def __init__(self, include_dirs: Sequence[Path], line_map: LineMap, *, site_rules: bool = False,
+                 entry: str | None = None) -> None:
         self.search = [Path(d) for d in include_dirs] + [bundled_shader_dir()]
         self.line_map = line_map
+        self.site_rules, self.entry = site_rules, entry
         self.done: set[Path] = set()
         self.stack: list[Path] = []
         self.dependencies: list[Path] = []
@@ -299,17 +366,32 @@ class _Expander:
             self.stack.append(real)
             self.dependencies.append(real)
         self.out.append(self.line_map.line_directive(index, 1))
+        body = entry_body_start(text, self.entry) if self.site_rules and self.entry else None
         in_block = False
         for number, line in enumerate(lines, start=1):
             m = None if in_block else _INCLUDE.match(line)
-            in_block = scan_comments(line, in_block)
+            starts_in_comment, in_block = in_block, scan_comments(line, in_block)
             if m is None:
-                self.out.append(line)
+                if self.site_rules and not starts_in_comment and _CONDITIONAL.match(line):
+                    line = _ESSL1_MACRO.sub(r"NO_\1", line)
+                if body is not None and number == body[0]:
+                    self._zero_init(line, body[1] + 1, body[2], index, number)
+                else:
+                    self.out.append(line)
                 continue
             self._include(m["rest"], path, number, line, base_dir)
             self.out.append(self.line_map.line_directive(index, number + 1))
         if real is not None:
             self.stack.pop()
+
+    def _zero_init(self, line: str, cut: int, name: str, index: int, number: int) -> None:
+        """Emit `line` with `name = vec4(0.0);` after its first `cut` characters; the rest of the line goes on a
+        line of its own, numbered `number` again, behind `cut` empty statements, so every column stays the same."""
+        head, rest = line[:cut], line[cut:]
+        self.out.append(f"{head} {name} = vec4(0.0);")
+        if rest.strip():
+            self.out.append(self.line_map.line_directive(index, number))
+            self.out.append(";" * cut + rest)
 
     def _error(self, path: str, number: int, line: str, message: str,
                sought: tuple[Path, ...] = ()) -> IncludeError:
@@ -337,6 +419,9 @@ class _Expander:
             raise self._error(path, number, line, f"include cycle: {chain}; remove one of these includes")
         if real in self.done:
             return  # include-once
+        if len(self.stack) > MAX_INCLUDE_DEPTH:  # the stack holds the main file and every include level
+            raise self._error(path, number, line, f"includes nested more than {MAX_INCLUDE_DEPTH} deep (from "
+                              f"{display_path(self.stack[0])}): flatten the chain of includes", sought=(real,))
         try:
             text = read_source_text(found, what="include file")
         except ProjectError as exc:
@@ -347,7 +432,7 @@ class _Expander:
 def expand_includes(source: ShaderSource, include_dirs: Sequence[str | os.PathLike[str]] = ()) -> str:
     """The source with every #include expanded and no #line directives: one self-contained file, e.g. to paste
     into shadertoy.com (which has no includes) or to hand to another tool."""
-    expander = _Expander([Path(d) for d in include_dirs], LineMap())
+    expander = _Expander(validate.folders("include_dirs", include_dirs), LineMap())
     real = Path(source.path).resolve() if Path(source.path).is_file() else None
     expander.add(source.text, source.path, real, source.base_dir)
     return "\n".join(line for line in expander.out if not line.startswith("#line ")) + "\n"
@@ -369,6 +454,11 @@ def assemble_pass(
     can set a library's `#ifndef` options (RM_MAX_STEPS, ...) without editing the shader."""
     if kind not in HOST_MAINS:
         raise ValueError(f"unknown pass kind {kind!r}: expected one of {', '.join(HOST_MAINS)}")
+    validate.instance("source", source, ShaderSource, " (e.g. ShaderSource(code))")
+    if common is not None:
+        validate.instance("common", common, ShaderSource)
+    include_dirs = validate.folders("include_dirs", include_dirs)
+    defines = validate.defines("defines", defines)
     line_map = LineMap()
     out = [version_line(glsl_version)]
     header = header_text(glsl_version, channel_types, kind).splitlines()
@@ -383,7 +473,8 @@ def assemble_pass(
         out.append(line_map.line_directive(defines_index, 1))
         out += define_lines
 
-    expander = _Expander([Path(d) for d in include_dirs], line_map)
+    entry = {"image": "mainImage", "buffer": "mainImage", "cubemap": "mainCubemap"}.get(kind)
+    expander = _Expander([Path(d) for d in include_dirs], line_map, site_rules=True, entry=entry)
     for part in (common, source):
         if part is None:
             continue

@@ -206,9 +206,8 @@ def test_volume_samples_back_its_values(renderers, tmp_path, fmt, dtype):
     image = Pass.image(src(code), [Input("volume", 0, tmp_path / "v.bin", Sampler("nearest", "clamp", False))])
     out = renderers(Project.build(image=image)).render(FrameState(size=(8, 1)), "rgba32f")[0]
     expect = values.reshape(-1) / (255.0 if fmt == 0 else 1.0)
-    # The site's header declares `precision mediump sampler3D`, and Mesa honours it: 8-bit volumes come back
-    # at half-float precision (about 3 significant digits). Float volumes here are exact in half floats.
-    np.testing.assert_allclose(out[:, 0], expect, atol=1e-3 if fmt == 0 else 1e-6)
+    # Every sampler is highp (as desktop GPUs treat the site's `mediump sampler3D`): 8-bit values read as k/255.
+    np.testing.assert_allclose(out[:, 0], expect.astype(np.float32), rtol=0, atol=1e-7)
     assert out[0, 1:3].tolist() == [2.0, 2.0]  # iChannelResolution = (x, y, z); alpha is forced to 1
 
 

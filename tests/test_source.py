@@ -29,7 +29,8 @@ def write(path: Path, text: str) -> Path:
 def test_300es_prefix_header_order_and_defines():
     lines = assemble_image_pass(ShaderSource(MAIN), glsl_version="300es").fragment.splitlines()
     assert lines[0] == "#version 300 es"
-    for stmt in ("precision highp float;", "precision highp int;", "precision mediump sampler3D;"):
+    for stmt in ("precision highp float;", "precision highp int;", "precision highp sampler2D;",
+                 "precision highp samplerCube;", "precision highp sampler3D;", "#define mediump highp"):
         assert stmt in lines
     uniforms = [ln for ln in lines if ln.startswith("uniform ")]
     assert uniforms == UNIFORM_ORDER
