@@ -20,6 +20,8 @@ from .errors import (
     RenderError,
     ShaderCompileError,
     ShadertoyLocalError,
+    UsageError,
+    UsageTypeError,
 )
 from .frame import FrameState
 from .headless import render
@@ -49,6 +51,8 @@ __all__ = [
     "ShaderCompileError",
     "ShaderSource",
     "ShadertoyLocalError",
+    "UsageError",
+    "UsageTypeError",
     "assemble_image_pass",
     "compare",
     "headless_context",

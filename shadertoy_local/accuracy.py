@@ -153,6 +153,33 @@ def _is_scene(target: str) -> bool:
     return p.suffix.lower() in (".toml", ".json") and p.is_file() and is_scene_file(p)
 
 
+def check_marches(target: str) -> None:
+    """ProjectError unless a shader target marches with raymarch.glsl: the probe reads the library's debug
+    outputs (RM_OUT_MARCH ...), which a shader without it does not have (scene files always do)."""
+    from .headless import as_project
+    from .source import expand_includes
+
+    if _is_scene(target):
+        return
+    project = as_project(target)
+    parts = [p for p in (project.common, project.image.source) if p is not None]
+    text = "\n".join(expand_includes(p) for p in parts)
+    if not re.search(r"^\s*#\s*define\s+RM_OUT_MARCH\b", text, re.M):
+        raise ProjectError(f"{target}: does not march with the library's raymarch.glsl (no #include "
+                           "<raymarch.glsl>), so there is no march to measure: accuracy takes a scene file or a "
+                           "shader that uses raymarch.glsl")
+
+
+def check_output_dir(out_dir: str | os.PathLike[str]) -> Path:
+    """The report folder, checked before any work: a file in its place would fail only after the whole sweep."""
+    out = Path(out_dir)
+    existing = next(p for p in (out, *out.absolute().parents) if p.exists())  # the folder to be made goes here
+    if not existing.is_dir():
+        raise ProjectError(f"-o {out}: {existing} is a file, not a folder: give a folder for report.md, "
+                           "results.csv, results.json and pareto.png")
+    return out
+
+
 def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context) -> Reference:
     extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx)
     if not _is_scene(target):
@@ -294,6 +321,7 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     quality = quality or QualityTarget()
     target = os.fspath(target)
     state = FrameState(size=size, time=time)
+    check_marches(target)
     ref = reference_for(target, size, state, gl)
     configs = list(configs) if configs is not None else parse_sweep(DEFAULT_SWEEP)
     todo = [(config_label(c), c, False) for c in configs]
@@ -344,7 +372,7 @@ def table(report: AccuracyReport) -> str:
 def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str]) -> list[Path]:
     from .plot import PlotPoint, pareto_plot
 
-    out = Path(out_dir)
+    out = check_output_dir(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     data = report.to_json()
     (out / "results.json").write_text(json.dumps(data, indent=1, allow_nan=True) + "\n", encoding="utf-8")

@@ -35,12 +35,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import glraw
 from .frame import FrameState
 
 if TYPE_CHECKING:
     import moderngl
 
     from .project import Project
+    from .watchdog import Watchdog
 
 # Renderer strings of software rasterisers, whose GL timer queries do not measure the frame's real work.
 CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "swiftshader", "lavapipe")
@@ -127,8 +129,12 @@ class BenchResult:
 
 def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, size: tuple[int, int] = (1280, 720),
           frames: int = 120, warmup: int = 10, time: float = 0.0, defines: Mapping[str, str] | None = None,
-          glsl_version: str = "auto", include_dirs: Sequence[Path] = ()) -> BenchResult:
+          glsl_version: str = "auto", include_dirs: Sequence[Path] = (),
+          watchdog: Watchdog | None = None) -> BenchResult:
     """Measure compile time and per-frame GPU and host time of a project (see the module docstring for how).
+
+    `watchdog` (entered; the CLI passes one with its --frame-timeout) waits for the GPU after each pass, so a
+    frame over its limit or an unanswered signal ends the process with a message.
 
     Example:
         >>> from shadertoy_local import headless_context
@@ -153,7 +159,9 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
     t0 = _time.perf_counter()
     renderer = ProjectRenderer(ctx, proj, glsl_version=version, include_dirs=include_dirs, defines=defines)
     compile_ms = (_time.perf_counter() - t0) * 1e3
-    query = ctx.query(time=True)  # moderngl 5 cannot delete a query: one per call lives as long as the context
+    if watchdog is not None:
+        watchdog.attach(renderer)
+    query = glraw.TimerQuery()  # 64-bit results: moderngl's query reads 32 bits and wraps at 4294.967295 ms
     try:
         gpu_ms: list[float] = []
         host_ms: list[float] = []
@@ -169,12 +177,13 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
                 first_frame_ms = elapsed_ms
             if k >= warmup:
                 host_ms.append(elapsed_ms)
-                gpu_ms.append(query.elapsed / 1e6)  # ns; ready after finish(), so this does not wait
+                gpu_ms.append(query.result_ns / 1e6)  # ready after finish(), so this does not wait
             renderer.keyboard.end_frame()
         # The check, once and outside the timing: one more frame into a float target, read back.
         renderer.draw(FrameState(size=size, time=time, frame=warmup + frames), "rgba32f")
         image = renderer.read(size, "rgba32f")
     finally:
+        query.release()
         renderer.release()
     finite = np.isfinite(image).all(axis=-1)
     rgb = image[..., :3][finite]
@@ -206,9 +215,17 @@ def format_table(result: BenchResult) -> str:
         f"iTime {r.time:g} fixed, iFrame {r.warmup}..{r.warmup + r.frames - 1}",
         f"compile   {r.compile_ms:.1f} ms ({r.passes} pass{'es' * (r.passes != 1)}: assembly, compile, link, media; "
         f"disk shader cache {r.shader_disk_cache}); first frame {r.first_frame_ms:.1f} ms",
-        f"{'':10}{'median':>9}{'p95':>9}{'min':>9}",
-        f"{'GPU ms':10}{gpu.median:9.3f}{gpu.p95:9.3f}{gpu.min:9.3f}   ({gpu_note})",
-        f"{'host ms':10}{host.median:9.3f}{host.p95:9.3f}{host.min:9.3f}   (draw + finish, wall clock)",
+        *_stats_rows([("GPU ms", gpu, gpu_note), ("host ms", host, "draw + finish, wall clock")]),
         f"image     {image} (checked once after timing)",
     ]
     return "\n".join(lines)
+
+
+def _stats_rows(rows: list[tuple[str, Stats, str]]) -> list[str]:
+    """The median/p95/min table, each column as wide as its widest figure plus two spaces (at least 9), so
+    figures of 10,000 ms and more stay apart."""
+    cells = [[f"{v:.3f}" for v in (s.median, s.p95, s.min)] for _, s, _ in rows]
+    width = max(9, *(len(c) + 2 for row in cells for c in row))
+    head = f"{'':10}" + "".join(f"{h:>{width}}" for h in ("median", "p95", "min"))
+    return [head] + [f"{label:10}" + "".join(f"{c:>{width}}" for c in row) + f"   ({note})"
+                     for (label, _, note), row in zip(rows, cells, strict=True)]

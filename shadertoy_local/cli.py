@@ -1,6 +1,7 @@
 """Command line: parse, call, turn errors into one clear message and an exit code.
 
-Exit codes: 0 success; 1 the shader did not compile or link (diagnostics on stderr); 2 usage or input error.
+Exit codes: 0 success; 1 the shader did not compile or link (diagnostics on stderr); 2 usage or input error;
+3 a frame ran longer than --frame-timeout; 130 stopped by Ctrl-C or SIGTERM (see shadertoy_local.watchdog).
 """
 
 from __future__ import annotations
@@ -12,21 +13,31 @@ import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, NoReturn
+from typing import IO, TYPE_CHECKING, Any, NoReturn
 
 from . import __version__
-from .errors import IncludeError, ShaderCompileError, ShadertoyLocalError
+from .errors import IncludeError, ProjectError, ShaderCompileError, ShadertoyLocalError
 
 if TYPE_CHECKING:
     from .course.scenes_js import TemplateScene
     from .input import KeyTimeline, MouseTimeline
     from .renderer import Target
 
+from .validate import FLOAT32_MAX, INT32_MAX  # what iFrame (int) and a float uniform (iTime, ...) can hold
+
 EXIT_OK, EXIT_COMPILE, EXIT_USAGE = 0, 1, 2
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line naming the command, and exits with 2."""
+    """argparse that reports a usage error as one line naming the command, and exits with 2.
+
+    A value that starts with '-' and a digit or '.' (-1e30, -5x10, -.5,0,0,0) is read as the option's value:
+    argparse's own rule takes only plain integers and decimals, so `--time -1e30` failed with "expected one
+    argument". No option of this tool looks like a negative number, so nothing is lost."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -34,7 +45,7 @@ class _Parser(argparse.ArgumentParser):
 
 def parse_size(text: str) -> tuple[int, int]:
     """'WxH' -> (W, H) with both at least 1."""
-    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    m = re.fullmatch(r"\s*([-+]?\d+)\s*[xX]\s*([-+]?\d+)\s*", text)
     if not m:
         raise argparse.ArgumentTypeError(f"expected WxH, e.g. 1920x1080, got {text!r}")
     w, h = int(m[1]), int(m[2])
@@ -49,8 +60,11 @@ def _floats(text: str, count: int, example: str) -> tuple[float, ...]:
         values = tuple(float(p) for p in parts)
     except ValueError:
         values = ()
-    if len(values) != count or not all(math.isfinite(v) for v in values):
+    if len(values) != count:
         raise argparse.ArgumentTypeError(f"expected {count} comma-separated numbers, e.g. {example}, got {text!r}")
+    if not all(math.isfinite(v) and abs(v) <= FLOAT32_MAX for v in values):
+        raise argparse.ArgumentTypeError(f"expected {count} numbers float32 can hold (finite, |x| <= 3.4e38), "
+                                         f"e.g. {example}, got {text!r}")
     return values
 
 
@@ -88,12 +102,23 @@ def _idate_components(text: str) -> tuple[float, float, float, float]:
 
 
 def _finite_float(text: str) -> float:
+    """A number a float uniform can hold: finite and |x| <= 3.4e38 (float32), so what the shader sees is it."""
     try:
         value = float(text)
     except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"expected a number, e.g. 1.5, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a number, e.g. 1.5, got {text!r}") from None
+    if not math.isfinite(value) or abs(value) > FLOAT32_MAX:
+        raise argparse.ArgumentTypeError(f"expected a number float32 can hold (finite, |x| <= 3.4e38), e.g. 1.5, "
+                                         f"got {text!r}")
+    return value
+
+
+def _rate(text: str) -> float:
+    """A frame rate > 0 whose iTimeDelta = 1/fps is a float32 number too."""
+    value = _positive_float(text)
+    if 1.0 / value > FLOAT32_MAX:
+        raise argparse.ArgumentTypeError(f"expected a frame rate whose 1/fps float32 can hold (at least 3e-39), "
+                                         f"e.g. 60, got {text!r}")
     return value
 
 
@@ -105,9 +130,24 @@ def _positive_float(text: str) -> float:
 
 
 def _frame(text: str) -> int:
-    if not re.fullmatch(r"\s*\d+\s*", text):
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, e.g. 120, got {text!r}")
+    if not re.fullmatch(r"\s*\d+\s*", text) or int(text) > INT32_MAX:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0 and <= {INT32_MAX} (iFrame is a 32-bit "
+                                         f"int), e.g. 120, got {text!r}")
     return int(text)
+
+
+def _tolerance(text: str) -> int:
+    if not re.fullmatch(r"\s*\d+\s*", text) or int(text) > 255:
+        raise argparse.ArgumentTypeError(f"expected a whole number from 0 to 255 (in 1/255 steps), e.g. 2, "
+                                         f"got {text!r}")
+    return int(text)
+
+
+def _fraction(text: str) -> float:
+    value = _finite_float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a share of the pixels from 0 to 1, e.g. 0.001, got {text!r}")
+    return value
 
 
 def _folder(what: str) -> Callable[[str], Path]:
@@ -171,6 +211,21 @@ def _time_wrap_option(parser: argparse.ArgumentParser) -> None:
                              "start times exact for animations that repeat with that period (e.g. 6.283185307179586)")
 
 
+def _frame_timeout(text: str) -> float:
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected seconds >= 0 (0: no limit), e.g. 30, got {text!r}")
+    return value
+
+
+def _frame_timeout_option(parser: argparse.ArgumentParser) -> None:
+    from .watchdog import DEFAULT_FRAME_TIMEOUT_S, EXIT_TIMEOUT
+
+    parser.add_argument("--frame-timeout", type=_frame_timeout, default=DEFAULT_FRAME_TIMEOUT_S, metavar="SECONDS",
+                        help=f"stop with exit code {EXIT_TIMEOUT} when one pass of a frame keeps the GPU busy longer "
+                             f"than SECONDS (default {DEFAULT_FRAME_TIMEOUT_S:g}; 0: no limit)")
+
+
 def _media_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
                         help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
@@ -186,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     project_help = ("a .glsl file with mainImage, a Shadertoy .json export, a shadertoy.toml manifest or a folder "
-                    "holding one (default: the bundled demo)")
+                    "holding one, or a scene file (.toml or .json with [[objects]]); default: the bundled demo")
     r = sub.add_parser("render", help="render one frame of a shader or project to PNG (or .npy floats), headless",
                        description="Render one frame headless through EGL. With no PROJECT: the bundled demo. "
                                    "Programs with buffers run frames 0..N first, as on the site.")
@@ -196,7 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--size", type=parse_size, default=(640, 360), metavar="WxH", help="default 640x360")
     r.add_argument("--time", type=_finite_float, metavar="T", help="iTime in seconds (default frame/fps)")
     r.add_argument("--frame", type=_frame, default=0, metavar="N", help="iFrame (default 0)")
-    r.add_argument("--fps", type=_positive_float, default=60.0, help="iFrameRate; iTimeDelta = 1/fps (default 60)")
+    r.add_argument("--fps", type=_rate, default=60.0, help="iFrameRate; iTimeDelta = 1/fps (default 60)")
     r.add_argument("--mouse", type=parse_mouse, default=(0.0, 0.0, 0.0, 0.0), metavar="X,Y,Z,W",
                    help="iMouse as the shader sees it (default 0,0,0,0)")
     r.add_argument("--date", type=parse_date, metavar="DATE",
@@ -211,6 +266,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scripted keyboard for the keyboard channel: KEY@FRAME or KEY@FIRST-LAST, comma-separated "
                         "(e.g. A@2-5,SPACE@3)")
     _media_options(r)
+    _frame_timeout_option(r)
     r.set_defaults(func=_cmd_render)
 
     s = sub.add_parser("sound", help="render a project's Sound pass (mainSound) to a WAV file",
@@ -228,7 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .window import CONTROLS
 
     w = sub.add_parser("run", help="open a window that shows a shader and reloads it on every save",
-                       description="Live coding: a window showing SHADER (default: the demo); every save of it or "
+                       description="Live coding: a window showing PROJECT (default: the demo); every save of it or "
                                    "of a file it includes reloads at once; errors keep the last good program.",
                        epilog=CONTROLS, formatter_class=argparse.RawDescriptionHelpFormatter)
     w.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
@@ -252,15 +308,18 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
     w.add_argument("--quit-after", type=_frame, default=0, metavar="N", help="quit after drawing N frames")
     _media_options(w)
+    _frame_timeout_option(w)
     w.set_defaults(func=_cmd_run)
 
     rec = sub.add_parser("record", help="record a project to a video, GIF, WebP, APNG, PNG sequence or raw RGB",
                          description="Record frames picked by frame number: frame k has iTime = start + k/fps. "
                                      "Formats by extension: .mp4 .mov .mkv (H.264), .webm (VP9), .gif, .webp, "
-                                     ".png/.apng (animated), frames/%%05d.png (a sequence), - with --raw.")
+                                     ".png/.apng (animated), frames/%05d.png (a sequence), - with --raw.")
     rec.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
     rec.add_argument("-o", "--output", required=True, metavar="OUT")
-    rec.add_argument("--fps", type=_positive_float, default=60.0, help="frames per second (default 60)")
+    rec.add_argument("--fps", type=_rate, default=60.0,
+                     help="frames per second (default 60; videos take 0.001-1000; a GIF above 50 is resampled to 50, "
+                          "the fastest rate browsers play)")
     length = rec.add_mutually_exclusive_group()
     length.add_argument("--duration", type=_positive_float, metavar="S", help="seconds to record (default 5)")
     length.add_argument("--frames", type=_frame, metavar="N", help="frames to record")
@@ -292,6 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
     rec.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
     _media_options(rec)
+    _frame_timeout_option(rec)
     rec.set_defaults(func=_cmd_record)
 
     cat = sub.add_parser("concat", help="join video parts recorded with --frame-range into one file (no re-encode)")
@@ -300,15 +360,19 @@ def build_parser() -> argparse.ArgumentParser:
     cat.add_argument("--force", action="store_true", help="overwrite an existing output")
     cat.set_defaults(func=_cmd_concat)
 
-    cmp = sub.add_parser("compare", help="compare two images with a tolerance (exit 0 within it, 1 beyond it)")
+    cmp = sub.add_parser("compare", help="compare two images with a tolerance (exit 0 within it, 1 beyond it)",
+                         description="Compare two images at their real depth (16-bit PNGs at 16 bits), alpha "
+                                     "included (an image without alpha is opaque).")
     cmp.add_argument("expected", metavar="A.png")
     cmp.add_argument("actual", metavar="B.png")
-    cmp.add_argument("--diff", metavar="OUT.png", help="write an amplified diff image (heat map)")
-    cmp.add_argument("--tolerance", type=_frame, default=2, metavar="N",
-                     help="largest channel difference (0-255) a pixel may have (default 2)")
-    cmp.add_argument("--max-fraction", type=_finite_float, default=0.001, metavar="F",
-                     help="largest share of pixels beyond the tolerance (default 0.001 = 0.1%%)")
+    cmp.add_argument("--diff", metavar="OUT.png", help="write an amplified diff image (heat map); not onto A or B")
+    cmp.add_argument("--tolerance", type=_tolerance, default=2, metavar="N",
+                     help="largest channel difference (0-255, in 1/255 steps at any depth) a pixel may have "
+                          "(default 2)")
+    cmp.add_argument("--max-fraction", type=_fraction, default=0.001, metavar="F",
+                     help="largest share of pixels beyond the tolerance, 0 to 1 (default 0.001 = 0.1%%)")
     cmp.add_argument("--min-psnr", type=_finite_float, metavar="DB", help="smallest PSNR in dB")
+    cmp.add_argument("--ignore-alpha", action="store_true", help="compare RGB only")
     cmp.set_defaults(func=_cmd_compare)
 
     sc = sub.add_parser("scene", help="scene files: compile one to GLSL, or import the course's scene list",
@@ -325,6 +389,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                      "src/scenes.js, or course-scenes.json) into one scene file each")
     imp.add_argument("json", metavar="TEMPLATE_DIR|COURSE.json")
     imp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the scene files")
+    imp.add_argument("--force", action="store_true", help="overwrite existing scene files (without it nothing is "
+                                                          "written when any exists)")
     imp.set_defaults(func=_cmd_scene_import)
 
     co = sub.add_parser("course", help="run the ray-marching course's WGSL template (a checkout or a student's "
@@ -383,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "(see BENCHMARKS.md): there, read the host figures. Compile ms covers assembly, "
                                    "compile, link and media loading; set MESA_SHADER_CACHE_DISABLE=true for cold "
                                    "compiles.")
-    b.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help + "; scene files work too")
+    b.add_argument("shader", nargs="?", metavar="PROJECT", help=project_help)
     b.add_argument("--size", type=parse_size, default=(1280, 720), metavar="WxH", help="default 1280x720")
     b.add_argument("--frames", type=_bench_count, default=120, metavar="N", help="timed frames (default 120)")
     b.add_argument("--warmup", type=_frame, default=10, metavar="N", help="untimed frames first (default 10)")
@@ -395,6 +461,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="search DIR for #include <...> (before the bundled library); repeatable")
     b.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
     _media_options(b)
+    _frame_timeout_option(b)
     b.set_defaults(func=_cmd_bench)
 
     acc = sub.add_parser("accuracy", help="sweep the marcher's settings: cost against error, with the Pareto front",
@@ -543,7 +610,7 @@ def _cmd_scene_import(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise ShadertoyLocalError(f"{out}: not a folder")
-    written = import_course(args.json, out)
+    written = import_course(args.json, out, force=args.force)
     print(f"wrote {len(written)} scene files to {out}: " + ", ".join(p.name for p in written))
     return EXIT_OK
 
@@ -555,6 +622,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from .headless import default_demo_path, run_to_frame
     from .loaders import load_project
     from .multipass import ProjectRenderer
+    from .watchdog import Watchdog
 
     out = check_output_path(args.output, IMAGE_SUFFIXES + ARRAY_SUFFIXES)
     project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
@@ -562,12 +630,15 @@ def _cmd_render(args: argparse.Namespace) -> int:
     for warning in project.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     ctx = headless_context()
-    renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                               include_dirs=args.include_dirs, defines=dict(args.defines), time_wrap=args.time_wrap)
-    target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
-    state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
-                         mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
-    image = renderer.read(state.size, target)
+    with Watchdog("shadertoy-local render", frame_timeout=args.frame_timeout) as dog:
+        renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
+                                   include_dirs=args.include_dirs, defines=dict(args.defines),
+                                   time_wrap=args.time_wrap)
+        dog.attach(renderer)
+        target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
+        state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
+                             mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
+        image = renderer.read(state.size, target)
     (write_npy if target == "rgba32f" else write_png)(out, image)
     print(f"wrote {out} ({state.size[0]}x{state.size[1]}, iTime {state.time:g}, iFrame {state.frame})")
     return EXIT_OK
@@ -576,17 +647,19 @@ def _cmd_render(args: argparse.Namespace) -> int:
 def _cmd_sound(args: argparse.Namespace) -> int:
     from .context import choose_glsl_version, headless_context
     from .loaders import load_project
-    from .sound import check_wav_path, render_sound, sound_file_project, write_wav
+    from .sound import check_wav_path, sample_count, sound_blocks, sound_file_project, write_wav
 
+    count = sample_count(args.duration)  # a length no WAV holds is refused before any work
     path = Path(args.shader)
     project = (sound_file_project(path) if path.suffix.lower() == ".glsl"  # a lone .glsl file is the Sound pass
                else load_project(path, assets=args.assets, missing_media=args.missing_media))
     out = check_wav_path(args.output)  # before the work, not after it
     ctx = headless_context()
-    samples = render_sound(ctx, project, duration=args.duration,
-                           glsl_version=choose_glsl_version(ctx, args.glsl_version), include_dirs=args.include_dirs)
-    write_wav(out, samples)
-    print(f"wrote {out} ({len(samples)} samples, {args.duration:g} s at 44100 Hz, stereo)")
+    # Block by block into the file: memory stays one block whatever the duration.
+    write_wav(out, sound_blocks(ctx, project, duration=args.duration,
+                                glsl_version=choose_glsl_version(ctx, args.glsl_version),
+                                include_dirs=args.include_dirs))
+    print(f"wrote {out} ({count} samples, {args.duration:g} s at 44100 Hz, stereo)")
     return EXIT_OK
 
 
@@ -603,7 +676,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
                          force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
-                         missing_media=args.missing_media, defines=tuple(args.defines), time_wrap=args.time_wrap)
+                         missing_media=args.missing_media, defines=tuple(args.defines), time_wrap=args.time_wrap,
+                         frame_timeout=args.frame_timeout)
     return LiveWindow(options).run()
 
 
@@ -615,17 +689,21 @@ def _cmd_record(args: argparse.Namespace) -> int:
     from .headless import default_demo_path
     from .loaders import load_project
     from .record import RecordOptions, progress_bar, record
-    from .video import check_destination, output_kind
+    from .video import animated_rate_note, check_destination, check_format
+    from .watchdog import Watchdog
 
     if args.output == "-" and not args.raw:
         raise ShadertoyLocalError("-o - writes raw frames to stdout: add --raw to say so")
-    output_kind(args.output)
-    frames = args.frames if args.frames is not None else round((args.duration or 5.0) * args.fps)
+    # What the format cannot hold (rate, encoder, pixel format, pattern) is refused before any work.
+    check_format(args.output, args.size, args.fps, codec=args.codec, pix_fmt=args.pix_fmt, crf=args.crf,
+                 lossless=args.lossless)
+    frames = args.frames if args.frames is not None else _frames_of_duration(args.duration or 5.0, args.fps)
     options = RecordOptions(size=args.size, fps=args.fps, frames=frames, start=args.start, warmup=args.warmup,
                             ssaa=args.ssaa, frame_range=args.frame_range, date=args.date or idate_now(),
                             keys=args.keys, mouse=args.mouse, codec=args.codec, crf=args.crf, pix_fmt=args.pix_fmt,
                             lossless=args.lossless, force=args.force)
-    check_destination(args.output, force=args.force, indices=options.recorded)  # before loading or rendering
+    for note in check_destination(args.output, force=args.force, indices=options.recorded):  # before any work
+        print(f"note: {note}", file=sys.stderr)
     project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
                            missing_media=args.missing_media)
     for warning in project.warnings:
@@ -635,9 +713,11 @@ def _cmd_record(args: argparse.Namespace) -> int:
     if args.events:
         print(json.dumps({"event": "start", "file": args.output, "frames": len(options.recorded),
                           "fps": args.fps, "width": args.size[0], "height": args.size[1]}), flush=True)
-    result = record(ctx, project, args.output, options, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                    include_dirs=tuple(args.include_dirs), defines=dict(args.defines), time_wrap=args.time_wrap,
-                    progress=None if quiet else progress_bar())
+    with Watchdog("shadertoy-local record", frame_timeout=args.frame_timeout) as dog:
+        result = record(ctx, project, args.output, options,
+                        glsl_version=choose_glsl_version(ctx, args.glsl_version), include_dirs=tuple(args.include_dirs),
+                        defines=dict(args.defines), time_wrap=args.time_wrap,
+                        progress=None if quiet else progress_bar(), watchdog=dog)
     seconds = result.frames / args.fps
     if args.events:
         print(json.dumps({"event": "stopped" if result.interrupted else "done", "file": args.output,
@@ -649,14 +729,30 @@ def _cmd_record(args: argparse.Namespace) -> int:
     if args.output != "-":
         print(f"wrote {args.output}: {result.frames} frames, {seconds:g} s at {args.fps:g} fps "
               f"({result.frames / max(result.seconds, 1e-9):.1f} frames/s)", file=sys.stderr)
+    rate_note = animated_rate_note(args.output, result.frames, args.fps)
+    if rate_note:
+        print(f"note: {rate_note}", file=sys.stderr)
     return EXIT_OK
+
+
+def _frames_of_duration(duration: float, fps: float) -> int:
+    """--duration S at --fps F: round(S * F) frames, refused when that is no frame or more than iFrame holds."""
+    count = duration * fps
+    if not math.isfinite(count) or count > INT32_MAX:
+        raise ShadertoyLocalError(f"--duration {duration:g} at {fps:g} fps is {count:g} frames: a recording has at "
+                                  f"most {INT32_MAX} (iFrame is a 32-bit int): give a shorter --duration")
+    if round(count) < 1:
+        raise ShadertoyLocalError(f"--duration {duration:g} at {fps:g} fps is less than one frame: give at least "
+                                  f"{1 / fps:g} s")
+    return round(count)
 
 
 def _cmd_concat(args: argparse.Namespace) -> int:
     from .video import check_destination, concat_videos
 
-    check_destination(args.output, force=args.force)
-    frames = concat_videos([Path(p) for p in args.parts], Path(args.output))
+    for note in check_destination(args.output, force=args.force):
+        print(f"note: {note}", file=sys.stderr)
+    frames = concat_videos([Path(p) for p in args.parts], Path(args.output), force=args.force)
     print(f"wrote {args.output}: {frames} frames from {len(args.parts)} parts")
     return EXIT_OK
 
@@ -664,14 +760,20 @@ def _cmd_concat(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .comparison import compare, diff_image, load_rgb
+    from .comparison import compare, diff_image, load_image
     from .encode import IMAGE_SUFFIXES, check_output_path, write_png
 
     diff_path = check_output_path(args.diff, IMAGE_SUFFIXES) if args.diff else None
-    a, b = load_rgb(args.expected), load_rgb(args.actual)
-    result = compare(a, b, tolerance=args.tolerance, max_fraction=args.max_fraction, min_psnr=args.min_psnr)
     if diff_path is not None:
-        heat = diff_image(a, b, args.tolerance)
+        for name in (args.expected, args.actual):
+            if Path(name).exists() and diff_path.exists() and Path(name).samefile(diff_path):
+                raise ShadertoyLocalError(f"--diff {args.diff} is the input image {name}: writing the diff there "
+                                          "would destroy it; give another --diff path")
+    a, b = load_image(args.expected), load_image(args.actual)
+    result = compare(a, b, tolerance=args.tolerance, max_fraction=args.max_fraction, min_psnr=args.min_psnr,
+                     ignore_alpha=args.ignore_alpha)
+    if diff_path is not None:
+        heat = diff_image(a, b, args.tolerance, ignore_alpha=args.ignore_alpha)
         rgba = np.concatenate([heat, np.full((*heat.shape[:2], 1), 255, np.uint8)], axis=-1)
         write_png(diff_path, rgba)
     print(f"{'match' if result.passed else 'differ'}: {result.summary()}")
@@ -679,13 +781,24 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
-    from .accuracy import QualityTarget, parse_sweep, run_accuracy, table, write_outputs
+    from .accuracy import (
+        QualityTarget,
+        check_marches,
+        check_output_dir,
+        parse_sweep,
+        run_accuracy,
+        table,
+        write_outputs,
+    )
     from .loaders import load_project
 
     target = Path(args.target)
     quality = QualityTarget.parse(args.quality)
     configs = parse_sweep(args.sweep) if args.sweep else None
+    if args.output:
+        check_output_dir(args.output)  # a file in the way would fail only after the whole sweep
     load_project(target)  # a missing or unusable target is a usage error before any rendering
+    check_marches(str(target))
 
     def progress(i: int, n: int, label: str) -> None:
         print(f"[{i + 1}/{n}] {label}", file=sys.stderr, flush=True)
@@ -718,14 +831,16 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from .context import headless_context
     from .headless import default_demo_path
     from .loaders import load_project
+    from .watchdog import Watchdog
 
     project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
                            missing_media=args.missing_media)
     for warning in project.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    result = bench(headless_context(), project, size=args.size, frames=args.frames, warmup=args.warmup,
-                   time=args.time, defines=dict(args.defines), glsl_version=args.glsl_version,
-                   include_dirs=args.include_dirs)
+    with Watchdog("shadertoy-local bench", frame_timeout=args.frame_timeout) as dog:
+        result = bench(headless_context(), project, size=args.size, frames=args.frames, warmup=args.warmup,
+                       time=args.time, defines=dict(args.defines), glsl_version=args.glsl_version,
+                       include_dirs=args.include_dirs, watchdog=dog)
     print(json.dumps(result.to_json()) if args.json else format_table(result))
     if result.nonfinite_pixels:
         print(f"warning: the image has {result.nonfinite_pixels} non-finite pixels (NaN or Inf)", file=sys.stderr)
@@ -754,7 +869,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(exc, file=sys.stderr)
         return EXIT_COMPILE
     except ShadertoyLocalError as exc:
-        print(f"shadertoy-local {args.command}: error: {exc}", file=sys.stderr)
+        text = str(exc)
+        if isinstance(exc, ProjectError) and exc.diagnostic and text.startswith(f"{exc.diagnostic.location()}: "
+                                                                                 "error: "):
+            print(text, file=sys.stderr)  # already `file:line:col: error: ...`, as compile errors are printed
+        else:
+            print(f"shadertoy-local {args.command}: error: {text}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("shadertoy-local: interrupted", file=sys.stderr)

@@ -209,3 +209,24 @@ def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: s
                "(check its name and parameter types)")
     return others + [Diagnostic("error", msg, main_path)]
 
+
+# tomllib puts the place of a syntax error only at the end of its text: "Invalid value (at line 57, column 1)".
+_TOML_WHERE = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|end of document)\)$")
+
+
+def toml_syntax_diagnostic(path: str, text: str, error: Exception) -> Diagnostic:
+    """A TOML decode error as a Diagnostic at its line and column, with the message `not valid TOML: ...`."""
+    message = str(error)
+    m = _TOML_WHERE.search(message)
+    lines = text.splitlines()
+    line: int | None = None
+    column: int | None = None
+    if m:
+        message = message[: m.start()]
+        if m[1]:
+            line, column = int(m[1]), int(m[2])
+        else:  # at the end of the document: just past its last character
+            line = len(lines) or 1
+            column = len(lines[-1]) + 1 if lines else 1
+    source = lines[line - 1] if line is not None and 1 <= line <= len(lines) else None
+    return Diagnostic("error", f"not valid TOML: {message}", path, line, column, source)

@@ -13,14 +13,10 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from . import validate
+from .errors import UsageError
+
 Vec4 = tuple[float, float, float, float]
-
-
-def _finite(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return value
 
 
 def wrap_time(t: float, period: float) -> float:
@@ -59,26 +55,25 @@ class FrameState:
     date: Vec4 = (0.0, 0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        w, h = self.size
-        if not (isinstance(w, int) and isinstance(h, int) and w > 0 and h > 0):
-            raise ValueError(f"size must be two positive whole numbers of pixels, got {self.size!r}")
-        if not isinstance(self.frame, int) or self.frame < 0:
-            raise ValueError(f"frame must be a whole number >= 0, got {self.frame!r}")
-        for name in ("time", "time_delta", "frame_rate"):
-            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        # Checked here, naming the field: a bad value fails at once, not as a struct.error at the uniform upload.
+        object.__setattr__(self, "size", validate.size("size", self.size))
+        object.__setattr__(self, "frame", validate.whole("frame", self.frame))  # iFrame is a GLSL int (int32)
+        for name in ("time", "time_delta", "frame_rate"):  # float uniforms: finite and within float32
+            object.__setattr__(self, name, validate.real(name, getattr(self, name)))
         for name in ("mouse", "date"):
-            values = tuple(_finite(name, v) for v in getattr(self, name))
-            if len(values) != 4:
-                raise ValueError(f"{name} needs four numbers, got {getattr(self, name)!r}")
-            object.__setattr__(self, name, values)
+            object.__setattr__(self, name, validate.vector(name, getattr(self, name), 4))
 
     @classmethod
     def offline(cls, *, size: tuple[int, int], frame: int = 0, fps: float = 60.0, time: float | None = None,
                 mouse: Vec4 = (0.0, 0.0, 0.0, 0.0), date: Vec4 = (0.0, 0.0, 0.0, 0.0)) -> FrameState:
         """A frame of an offline render: iTimeDelta = 1/fps, iFrameRate = fps, iTime defaults to frame/fps."""
-        fps = _finite("fps", fps)
-        if fps <= 0:
-            raise ValueError(f"fps must be > 0, got {fps!r}")
+        fps = validate.real("fps", fps)
+        if fps <= 0 or 1.0 / fps > validate.FLOAT32_MAX:  # iTimeDelta = 1/fps is a float uniform too
+            raise UsageError(f"fps must be a number > 0 whose 1/fps float32 can hold (fps >= 3e-39), got {fps!r}")
+        frame = validate.whole("frame", frame)
+        if time is None and frame / fps > validate.FLOAT32_MAX:
+            raise UsageError(f"iTime = frame / fps = {frame} / {fps:g} is beyond float32 (3.4e38): give the time, "
+                             "or a larger fps")
         return cls(size=size, time=frame / fps if time is None else time, frame=frame,
                    time_delta=1.0 / fps, frame_rate=fps, mouse=mouse, date=date)
 

@@ -69,3 +69,52 @@ def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> Non
     bind(GL_DRAW_FRAMEBUFFER, dst_glo)
     blit(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST)
     bind(GL_FRAMEBUFFER, previous.value)
+
+
+def finish() -> None:
+    """glFinish through ctypes: unlike moderngl's ctx.finish(), it releases the GIL while the GPU works, so a
+    watchdog thread can still act (report, save a recording, exit) during a frame that runs for seconds."""
+    _fn("glFinish")()
+
+
+GL_TIME_ELAPSED = 0x88BF
+GL_TIMESTAMP = 0x8E28
+GL_QUERY_RESULT = 0x8866
+
+
+class TimerQuery:
+    """A GL timer query read as 64 bits (glGetQueryObjectui64v): moderngl's Query.elapsed reads 32 bits, so a
+    frame over 2^32 ns (4294.967295 ms) came back wrapped. `with query:` times what the block submits; `result_ns`
+    waits for the result; release() deletes the GL object. Needs a current context (as every call here)."""
+
+    def __init__(self) -> None:
+        u = ctypes.c_uint
+        self._begin = _fn("glBeginQuery", u, u)
+        self._end = _fn("glEndQuery", u)
+        self._counter = _fn("glQueryCounter", u, u)
+        self._result = _fn("glGetQueryObjectui64v", u, u, ctypes.POINTER(ctypes.c_uint64))
+        ids = (u * 1)()
+        _fn("glGenQueries", ctypes.c_int, ctypes.POINTER(u))(1, ids)
+        self.glo = int(ids[0])
+
+    def __enter__(self) -> TimerQuery:
+        self._begin(GL_TIME_ELAPSED, self.glo)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._end(GL_TIME_ELAPSED)
+
+    def timestamp(self) -> None:
+        """Record the GPU's clock (GL_TIMESTAMP, ns) when the commands before this call have completed."""
+        self._counter(self.glo, GL_TIMESTAMP)
+
+    @property
+    def result_ns(self) -> int:
+        """The elapsed (or timestamp) nanoseconds, all 64 bits; waits until the GPU has it."""
+        value = ctypes.c_uint64(0)
+        self._result(self.glo, GL_QUERY_RESULT, ctypes.byref(value))
+        return int(value.value)
+
+    def release(self) -> None:
+        ids = (ctypes.c_uint * 1)(self.glo)
+        _fn("glDeleteQueries", ctypes.c_int, ctypes.POINTER(ctypes.c_uint))(1, ids)

@@ -5,11 +5,13 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, get_args
 
 import numpy as np
 
+from . import validate
 from .context import choose_glsl_version, headless_context
+from .errors import UsageError, UsageTypeError
 from .frame import FrameState, Vec4
 from .input import KeyTimeline
 from .multipass import ProjectRenderer
@@ -34,6 +36,9 @@ def as_project(shader: str | os.PathLike[str] | ShaderSource | Project, *, asset
         return shader
     if isinstance(shader, ShaderSource):
         return Project((Pass.image(shader),))
+    if not isinstance(shader, (str, os.PathLike)):
+        raise UsageTypeError(f"shader must be GLSL code, a path, a ShaderSource or a Project, got "
+                             f"{type(shader).__name__} {shader!r:.60}")
     text = os.fspath(shader)
     if "\n" in text or "{" in text:
         return Project((Pass.image(ShaderSource(text)),))
@@ -86,10 +91,21 @@ def render(
         >>> img.shape, int(img[0, 0, 0])
         ((8, 8, 4), 128)
     """
-    ctx = ctx or headless_context()
-    state = state or FrameState()
-    renderer = ProjectRenderer(ctx, as_project(shader), glsl_version=choose_glsl_version(ctx, glsl_version),
-                               include_dirs=[Path(d) for d in include_dirs], defines=defines)
+    state = validate.instance("state", FrameState() if state is None else state, FrameState,
+                              " (e.g. FrameState(size=(64, 36), time=1.0))")
+    if target not in get_args(Target):
+        raise UsageError(f"target must be one of {', '.join(get_args(Target))}, got {target!r}")
+    dirs = validate.folders("include_dirs", include_dirs)
+    defines = validate.defines("defines", defines)
+    project = as_project(shader)
+    if ctx is None:
+        ctx = headless_context()
+    else:
+        import moderngl
+
+        validate.instance("ctx", ctx, moderngl.Context, " (from headless_context())")
+    renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, glsl_version),
+                               include_dirs=dirs, defines=defines)
     try:
         run_to_frame(renderer, frame=state.frame, size=state.size, fps=state.frame_rate, time=state.time,
                      mouse=state.mouse, date=state.date, target=target)

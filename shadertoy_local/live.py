@@ -2,12 +2,15 @@
 
 The watcher only says "look again"; this decides. Content is compared by a hash of every assembled pass and of
 the media files' (path, mtime, size), so a save that changes nothing (or a touch) compiles nothing, and every
-distinct content is compiled exactly once. Buffers keep their content across a reload.
+distinct content is compiled exactly once. Buffers keep their content across a reload. A failure while the files
+changed under the reader (a save in progress: truncated, half written) is not reported: that save's own report
+looks again. A file that vanished is named for what it is (the scene file, the manifest, a shader, an include).
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -17,7 +20,9 @@ from typing import TYPE_CHECKING
 from .diagnostics import Diagnostic
 from .errors import IncludeError, ProjectError, ShaderCompileError
 from .input import KeyboardState
+from .loaders import GLSL_SUFFIXES, MANIFEST_NAME, is_scene_file
 from .multipass import ProjectRenderer, assemble_project
+from .project import Project
 
 if TYPE_CHECKING:
     import moderngl
@@ -32,6 +37,18 @@ class ReloadResult:
     message: str = ""
     diagnostics: list[Diagnostic] = field(default_factory=list)
     warnings: tuple[str, ...] = ()
+
+
+def project_kind(path: Path) -> str:
+    """What kind of project file a path is, in a user's words (for messages about that file)."""
+    suffix = path.suffix.lower()
+    if path.is_dir() or (suffix == ".toml" and not is_scene_file(path)):
+        return "shadertoy.toml manifest"
+    if suffix in (".toml", ".json") and is_scene_file(path):
+        return "scene file"
+    if suffix == ".json":
+        return "Shadertoy JSON"
+    return "shader" if suffix in GLSL_SUFFIXES else "project file"
 
 
 def _file_signature(paths: Sequence[Path]) -> str:
@@ -66,6 +83,9 @@ class ProgramReloader:
         self.failed = False
         self._last_hash: str | None = None
         self._missing_reported = False
+        self._kind = project_kind(path)  # what the main file is, for a message once it is gone
+        self._known: dict[Path, str] = {}  # the files of the last good load and what each is
+        self._lost_failure: str | None = None  # the failure reported as "a file of the last good load is gone"
 
     def _watch(self, *paths: Path) -> None:
         self.dependencies = tuple(dict.fromkeys(p.absolute() for p in (self.path, *paths)))
@@ -75,29 +95,33 @@ class ProgramReloader:
         from .loaders import load_project
 
         t0 = time.perf_counter()
+        read = self.dependencies
+        before = _file_signature(read)
         try:
             project = load_project(self.path, assets=self.assets, missing_media=self.missing_media)
+            self._kind = project_kind(self.path)
             assembled = assemble_project(project, glsl_version=self.glsl_version, include_dirs=self.include_dirs,
                                          defines=self.defines)
         except IncludeError as exc:
-            self._missing_reported = False
             self._watch(*self.dependencies, *exc.watch)
+            if _file_signature(read) != before:
+                return ReloadResult("unchanged")  # read in mid-save (e.g. truncated): the save's own report follows
+            if (gone := self._gone(str(exc))) is not None:
+                return gone
+            self._missing_reported = False
             if self._seen(str(exc)):
                 return ReloadResult("unchanged")
             return self._failed([exc.diagnostic], str(exc))
         except ProjectError as exc:
             self._watch(*self.dependencies)
-            if not self._main_file_present():
-                # The file is gone or half-written (empty): keep the last good program, say so once.
-                if self._missing_reported:
-                    return ReloadResult("unchanged")
-                self._missing_reported = True
-                self._last_hash = None
-                return ReloadResult("unreadable", message=f"{exc}; keeping the last good program until it is back")
+            if _file_signature(read) != before:
+                return ReloadResult("unchanged")
+            if (gone := self._gone(str(exc))) is not None:
+                return gone
             self._missing_reported = False
             if self._seen(str(exc)):
                 return ReloadResult("unchanged")
-            return self._failed([Diagnostic("error", str(exc), str(self.path))], str(exc))
+            return self._failed([self._diagnostic(exc)], str(exc))
         self._missing_reported = False
         media = [f.absolute() for f in project.input_files()]
         self._watch(*(d for _, a in assembled for d in a.dependencies), *project.files, *media)
@@ -109,22 +133,70 @@ class ProgramReloader:
                                        include_dirs=self.include_dirs, keyboard=self.keyboard, defines=self.defines,
                                        time_wrap=self.time_wrap)
         except ShaderCompileError as exc:
+            if _file_signature(read) != before:
+                self._last_hash = None  # what was read may be the whole new content: compile it again next time
+                return ReloadResult("unchanged")
             return self._failed(exc.diagnostics, str(exc))
         except ProjectError as exc:  # a texture that cannot be read, ...
-            return self._failed([Diagnostic("error", str(exc), str(self.path))], str(exc))
+            if _file_signature(read) != before:
+                self._last_hash = None
+                return ReloadResult("unchanged")
+            return self._failed([self._diagnostic(exc)], str(exc))
         if self.renderer is not None:
             renderer.adopt_state(self.renderer)
             self.renderer.release()
         self.renderer = renderer
         self.failed = False
+        self._known = self._kinds(project, [d for _, a in assembled for d in a.dependencies], media)
+        self._lost_failure = None
         return ReloadResult("reloaded", ms=(time.perf_counter() - t0) * 1e3, warnings=project.warnings)
 
+    def main_file(self) -> Path:
+        """The file the project is read from: a folder's shadertoy.toml, else the path itself."""
+        return self.path / MANIFEST_NAME if self.path.is_dir() else self.path
+
     def _main_file_present(self) -> bool:
-        target = self.path / "shadertoy.toml" if self.path.is_dir() else self.path
         try:
-            return target.stat().st_size > 0
+            return self.main_file().stat().st_size > 0
         except OSError:
             return False
+
+    def _kinds(self, project: Project, assembled: list[Path], media: list[Path]) -> dict[Path, str]:
+        """Each file of a good load and what it is, in a user's words."""
+        sources = [p.source.path for p in project.passes] + ([project.common.path] if project.common else [])
+        shaders = {Path(path).resolve() for path in sources}
+        known = {p: "shader" if p.resolve() in shaders else "include file" for p in assembled}
+        known.update({p: "media file" for p in media})
+        known[self.main_file().absolute()] = self._kind
+        return known
+
+    def _gone(self, failure: str) -> ReloadResult | None:
+        """After a failed load: when the main file is gone or empty, or a file of the last good load vanished
+        (deleted, or between the two steps of a delete-and-create save), keep the last good program and say what
+        happened to which file, once. None: report the failure as it is."""
+        target = self.main_file()
+        if not self._main_file_present():
+            if self._missing_reported:
+                return ReloadResult("unchanged")
+            self._missing_reported = True
+            what = "was deleted or renamed away" if not os.path.lexists(target) else \
+                "is empty or cannot be read (a save in progress?)"
+            message = f"{target}: the {self._kind} {what}"
+        else:
+            lost = [(p, kind) for p, kind in self._known.items() if not os.path.lexists(p)]
+            if not lost:
+                self._lost_failure = None
+                return None
+            if self._lost_failure is not None:  # said already: the same failure is nothing new, another one is
+                return ReloadResult("unchanged") if failure == self._lost_failure else None
+            self._lost_failure = failure
+            message = f"{lost[0][0]}: the {lost[0][1]} was deleted or renamed away"
+        self._last_hash = None  # the file's return reloads, even with the content it had
+        return ReloadResult("unreadable", message=f"{message}; keeping the last good program until it is back")
+
+    def _diagnostic(self, exc: ProjectError) -> Diagnostic:
+        """The error's own location (a manifest or scene file line) when it has one, else the main file."""
+        return exc.diagnostic or Diagnostic("error", str(exc), str(self.main_file()))
 
     def _seen(self, content: str) -> bool:
         """Whether this content was the last one tried; records it as the last one otherwise."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from . import validate
 from .errors import ProjectError
 from .manifest import load_manifest
 from .project import Pass, Project, single_file_project
@@ -30,7 +31,8 @@ def load_project(path: str | os.PathLike[str], *, assets: Path | None = None,
     """
     if missing_media not in MISSING_MEDIA:
         raise ProjectError(f"missing media {missing_media!r}: expected one of {', '.join(MISSING_MEDIA)}")
-    p = Path(path)
+    p = validate.path("path", path)
+    assets = None if assets is None else validate.path("assets", assets)
     if "\x00" in str(p):
         raise ProjectError(f"{str(p)!r}: a file name cannot hold a NUL character")
     try:
@@ -66,14 +68,16 @@ def is_scene_file(path: Path) -> bool:
     import json
     import re
 
+    from .textfile import read_file_bytes
+
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError:
+        text = read_file_bytes(path, what="project file").decode("utf-8", errors="replace")
+    except (OSError, ProjectError):  # the loader that reads it next says why (a FIFO, too large, ...)
         return False
     if path.suffix.lower() == ".json":
         try:
             data = json.loads(text)
-        except ValueError:
+        except (ValueError, RecursionError):  # the JSON loader reports it, with the file named
             return False
         return isinstance(data, dict) and "objects" in data and not any(k in data for k in _PROGRAM_KEYS)
     # TOML: look at the top-level table names and keys without parsing (a broken scene file should still be

@@ -45,6 +45,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .diagnostics import Diagnostic, toml_syntax_diagnostic
 from .errors import ProjectError
 from .project import BUFFER_NAMES, DEFAULT_SAMPLERS, FILTERS, WRAPS, Input, Pass, Project, Sampler, cubemap_faces
 from .shadertoy_json import MISSING_MEDIA, is_file, json_type, read_document, short_repr
@@ -63,7 +64,6 @@ _FILE_KINDS = ("texture", "cubemap", "volume")
 
 _HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(?:#.*)?$")
 _KEY = re.compile(r"""^\s*((?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')(?:\s*\.\s*(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*'))*)\s*=""")
-_TOML_WHERE = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|end of document)\)$")
 
 
 def load_manifest(path: str | os.PathLike[str], *, missing_media: str = "error") -> Project:
@@ -86,30 +86,35 @@ def _split_key(key: str) -> tuple[str, ...]:
 
 
 class _Lines:
-    """The line of each table header and key of a TOML text, found by a simple scan (good for error messages)."""
+    """The line and column of each table header and key of a TOML text, found by a simple scan (good for error
+    messages)."""
 
     def __init__(self, text: str) -> None:
         self.count = len(text.splitlines()) or 1
-        self.at: dict[tuple[str, ...], int] = {}
+        self.at: dict[tuple[str, ...], tuple[int, int]] = {}
         table: tuple[str, ...] = ()
         for number, line in enumerate(text.splitlines(), start=1):
             m = _HEADER.match(line)
             if m:
                 table = _split_key(m[1])
-                self.at.setdefault(table, number)
+                self.at.setdefault(table, (number, len(line) - len(line.lstrip()) + 1))
                 continue
             m = _KEY.match(line)
             if m:
                 parts = _split_key(m[1])
                 for k in range(1, len(parts) + 1):
-                    self.at.setdefault(table + parts[:k], number)
+                    self.at.setdefault(table + parts[:k], (number, m.start(1) + 1))
 
-    def line(self, path: tuple[str, ...]) -> int | None:
-        """The line of a key path, or of its nearest enclosing table or key that can be found."""
+    def where(self, path: tuple[str, ...]) -> tuple[int, int] | None:
+        """(line, column) of a key path, or of its nearest enclosing table or key that can be found."""
         for k in range(len(path), 0, -1):
             if path[:k] in self.at:
                 return self.at[path[:k]]
         return None
+
+    def line(self, path: tuple[str, ...]) -> int | None:
+        where = self.where(path)
+        return where[0] if where else None
 
 
 class _ManifestLoader:
@@ -121,28 +126,28 @@ class _ManifestLoader:
         self.lines = _Lines("")
         self.files: list[Path] = [path]
         self.missing: list[str] = []
+        self.missing_at: list[tuple[str, ...]] = []  # the key path of each missing media file
         self.warnings: list[str] = []
 
     def error(self, key: tuple[str, ...], message: str) -> ProjectError:
-        line = self.lines.line(key)
-        where = f"{self.shown}:{line}" if line else self.shown
+        at = self.lines.where(key)
+        where = f"{self.shown}:{at[0]}" if at else self.shown
         field = ".".join(key)
-        return ProjectError(f"{where}: {field}: {message}" if field else f"{where}: {message}")
+        text = f"{field}: {message}" if field else message
+        line, column = at if at else (None, None)
+        return ProjectError(f"{where}: {text}", Diagnostic("error", text, self.shown, line, column))
 
     def load(self) -> Project:
         text = read_document(self.path, "shadertoy.toml manifest", 'an [image] table with file = "image.glsl"')
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            message = str(exc)
-            m = _TOML_WHERE.search(message)
-            where = self.shown
-            if m:
-                message = message[: m.start()]
-                where += f":{m[1]}:{m[2]}" if m[1] else f":{len(text.splitlines()) or 1}"
-            raise ProjectError(f"{where}: not valid TOML: {message}") from None
-        except (RecursionError, ValueError) as exc:
-            raise ProjectError(f"{self.shown}: not usable TOML: {exc}") from None
+            diagnostic = toml_syntax_diagnostic(self.shown, text, exc)
+            raise ProjectError(diagnostic.format(with_source=False), diagnostic) from None
+        except RecursionError:
+            raise self.error((), "TOML nested too deeply to be a manifest") from None
+        except ValueError as exc:  # e.g. an integer literal longer than Python converts
+            raise self.error((), f"not usable TOML: {exc}") from None
         self.lines = _Lines(text)
         return self.build(data)
 
@@ -164,8 +169,7 @@ class _ManifestLoader:
         if "common" in data:
             common = self.shader_file(data["common"], ("common",))
         if "image" not in data:
-            raise ProjectError(f'{self.shown}: no [image] table: a manifest needs one, e.g. [image] file = '
-                               '"image.glsl"')
+            raise self.error((), 'no [image] table: a manifest needs one, e.g. [image] file = "image.glsl"')
         image_table = self.table(data["image"], ("image",), '[image] file = "image.glsl"')
         buffers: list[tuple[str, dict[str, Any]]] = []
         if "buffer" in data:
@@ -199,13 +203,15 @@ class _ManifestLoader:
             sound = make("sound", self.table(data["sound"], ("sound",), '[sound] file = "sound.glsl"'), ("sound",))
         if self.missing and self.missing_media == "error":
             count = len(self.missing)
-            raise ProjectError(f"{self.shown}: {'1 media file' if count == 1 else f'{count} media files'} not "
-                               f"found: {'; '.join(self.missing)} (paths are relative to the manifest's folder)")
+            text = (f"{'1 media file' if count == 1 else f'{count} media files'} not found: "
+                    f"{'; '.join(self.missing)} (paths are relative to the manifest's folder)")
+            line, column = self.lines.where(self.missing_at[0]) or (None, None)
+            raise ProjectError(f"{self.shown}: {text}", Diagnostic("error", text, self.shown, line, column))
         try:
             return Project.build(image=image, buffers=passes, cubemap=cubemap, sound=sound, common=common,
                                  path=self.path, files=tuple(dict.fromkeys(self.files)), warnings=self.warnings)
         except ProjectError as exc:
-            raise (exc if str(exc).startswith(f"{self.path}:") else ProjectError(f"{self.shown}: {exc}")) from None
+            raise (exc if str(exc).startswith(f"{self.path}:") else self.error((), str(exc))) from None
 
     def file_path(self, value: Any, at: tuple[str, ...], what: str) -> Path:
         """A path value, relative to the manifest's folder."""
@@ -268,6 +274,7 @@ class _ManifestLoader:
             return Input(kind, channel, path, sampler)
         line = self.lines.line((*at, kind))
         where = f"{self.shown}:{line}: " if line else ""
+        self.missing_at.append((*at, kind))
         self.missing.append(f"{where}{'.'.join(at)} {kind} {value!r}: {', '.join(str(p) for p in lost)}")
         if self.missing_media == "black":
             self.warnings.append(f"{where or self.shown + ': '}{'.'.join(at)}: {kind} {value!r} not found: "

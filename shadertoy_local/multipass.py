@@ -17,12 +17,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import glraw
+from . import glraw, validate
 from .errors import ShaderCompileError
 from .frame import FrameState, wrap_time
 from .input import KeyboardState
 from .project import Input, Pass, Project, Sampler
 from .renderer import OutputTargets, Target, compile_program, set_frame_uniforms, set_uniform
+from .shaderchecks import check_compile_limits
 from .source import AssembledSource, assemble_pass
 from .textures import cubemap_texture, image_texture, volume_texture
 
@@ -184,8 +185,9 @@ class ProjectRenderer:
                  include_dirs: Sequence[Path] = (), keyboard: KeyboardState | None = None,
                  kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None,
                  time_wrap: float | None = None) -> None:
+        validate.instance("project", project, Project, " (e.g. load_project(path))")
         self.ctx = ctx
-        self.defines = dict(defines or {})
+        self.defines = validate.defines("defines", defines)
         self.time_wrap = time_wrap  # iTime is uploaded modulo this period (frame.wrap_time), if set
         self.project = project
         self.kinds = tuple(kinds)
@@ -201,6 +203,8 @@ class ProjectRenderer:
         self.buffers: dict[str, BufferPair] = {}
         self.cube = CubePair(ctx) if project.cubemap else None
         self.frames_drawn = 0
+        #: called after each pass of draw() is submitted (pass name, frame state): the watchdog waits there
+        self.after_pass: Callable[[str, FrameState], None] | None = None
 
     # ---- setup ----------------------------------------------------------------------------------------------
     def _compile(self, glsl_version: str, include_dirs: Sequence[Path]) -> list[_CompiledPass]:
@@ -209,6 +213,7 @@ class ProjectRenderer:
         for spec, source in assemble_project(self.project, glsl_version=glsl_version, include_dirs=include_dirs,
                                              kinds=self.kinds, defines=self.defines):
             try:
+                check_compile_limits(source)  # refuse what would compile for minutes (it cannot be interrupted)
                 program = compile_program(self.ctx, source)
             except ShaderCompileError as exc:
                 failures.append(exc)
@@ -340,6 +345,7 @@ class ProjectRenderer:
                 self.ctx.viewport = (0, 0, *state.size)
                 set_frame_uniforms(compiled.program, state, channel_resolution=channel_res)
                 compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                self._pass_done(spec.name, state)
                 pair.swap()
             elif spec.kind == "cubemap":
                 assert self.cube is not None
@@ -349,6 +355,7 @@ class ProjectRenderer:
                     self.ctx.viewport = (0, 0, CUBE_SIZE, CUBE_SIZE)
                     set_uniform(compiled.program, "shadertoy_FaceCorners", [tuple(map(float, c)) for c in corners])
                     compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                self._pass_done(spec.name, state)
                 self.cube.swap()
             else:
                 out = self.targets.get(state.size, target)
@@ -356,9 +363,14 @@ class ProjectRenderer:
                 self.ctx.viewport = (0, 0, *state.size)
                 set_frame_uniforms(compiled.program, state, channel_resolution=channel_res)
                 compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                self._pass_done(spec.name, state)
         self.frames_drawn += 1
         assert out is not None  # every project has an Image pass
         return out
+
+    def _pass_done(self, name: str, state: FrameState) -> None:
+        if self.after_pass is not None:
+            self.after_pass(name, state)
 
     def adopt_state(self, old: ProjectRenderer) -> None:
         """Take over the buffers (and Cube A) of the renderer this one replaces, so a reload keeps their content."""

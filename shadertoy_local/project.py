@@ -22,6 +22,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import validate
 from .errors import ProjectError
 from .source import ShaderSource
 
@@ -120,7 +121,10 @@ class Pass:
         kinds = ("common", "buffer", "cubemap", "image", "sound")
         if self.kind not in kinds:
             raise ProjectError(f"pass type {self.kind!r}: expected one of {', '.join(kinds)}")
+        validate.instance("Pass source", self.source, ShaderSource, " (e.g. ShaderSource(code))")
         object.__setattr__(self, "inputs", tuple(self.inputs))
+        for i in self.inputs:
+            validate.instance("Pass inputs item", i, Input, " (e.g. Input.buffer(0, 'A'))")
         channels = [i.channel for i in self.inputs]
         if len(set(channels)) != len(channels):
             raise ProjectError(f"{self.name}: two inputs on channel {max(channels, key=channels.count)}")
@@ -181,6 +185,10 @@ class Project:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "passes", tuple(self.passes))
+        for p in self.passes:
+            validate.instance("Project passes item", p, Pass, " (e.g. Pass.image(ShaderSource(code)))")
+        if self.common is not None:
+            validate.instance("Project common", self.common, ShaderSource)
         where = f"{self.path}: " if self.path else ""
         kinds = [p.kind for p in self.passes]
         if kinds.count("image") != 1:

@@ -188,8 +188,11 @@ _PAGE = """<!doctype html>
 <style>
 body {{ font: 14px sans-serif; background: #1e1e1e; color: #ddd; margin: 2em; }}
 .case {{ margin-bottom: 2em; }} .fail h2 {{ color: #f66; }} .pass h2 {{ color: #6c6; }}
-.row {{ display: flex; gap: 1em; align-items: flex-start; }} figure {{ margin: 0; }}
-img {{ image-rendering: pixelated; border: 1px solid #444; width: 320px; height: auto; }}
+.case h2, .case p {{ overflow-wrap: anywhere; }}
+.row {{ display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }}
+/* four columns share the window's width, up to 320 px each; below 160 px each they wrap onto more rows */
+figure {{ margin: 0; flex: 1 1 0; min-width: 160px; max-width: 320px; }}
+img {{ image-rendering: pixelated; border: 1px solid #444; box-sizing: border-box; width: 100%; height: auto; }}
 .blink img.b {{ animation: blink 1s steps(1) infinite; opacity: 1 !important; }}
 @keyframes blink {{ 50% {{ opacity: 0; }} }}
 .stack {{ position: relative; }} .stack img.b {{ position: absolute; left: 0; top: 0; }}

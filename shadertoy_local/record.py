@@ -13,7 +13,6 @@ when written, so the loop allocates nothing per frame and waits only when the en
 from __future__ import annotations
 
 import queue
-import signal
 import sys
 import threading
 import time
@@ -31,6 +30,7 @@ from .multipass import ProjectRenderer
 from .project import Project
 from .source import vertex_shader
 from .video import FrameWriter, check_destination, open_writer
+from .watchdog import Keeper, Watchdog
 
 if TYPE_CHECKING:
     import moderngl
@@ -73,14 +73,46 @@ class RecordOptions:
     force: bool = False
 
     def __post_init__(self) -> None:
-        if self.fps <= 0 or self.frames < 1 or self.warmup < 0 or not 1 <= self.ssaa <= 8:
-            raise RenderError(f"bad recording settings: fps {self.fps!r} (> 0), frames {self.frames!r} (>= 1), "
-                              f"warmup {self.warmup!r} (>= 0), ssaa {self.ssaa!r} (1-8)")
+        """Check every field at construction, naming it (UsageError / UsageTypeError), and normalise the types."""
+        from . import validate as v
+        from .errors import UsageError, UsageTypeError
+
+        def put(name: str, value: object) -> None:
+            object.__setattr__(self, name, value)
+
+        put("size", v.size("RecordOptions size", self.size))
+        fps = v.real("RecordOptions fps", self.fps)
+        if fps <= 0 or 1.0 / fps > v.FLOAT32_MAX:
+            raise UsageError(f"RecordOptions fps must be > 0 with iTimeDelta = 1/fps a float32 number "
+                             f"(fps >= 3e-39), got {self.fps!r}")
+        put("fps", fps)
+        put("warmup", v.whole("RecordOptions warmup", self.warmup))
+        # iFrame = warmup + k is a GLSL int: the last frame must still fit 32 bits.
+        put("frames", v.whole("RecordOptions frames", self.frames, minimum=1, maximum=v.INT32_MAX - self.warmup))
+        put("ssaa", v.whole("RecordOptions ssaa", self.ssaa, minimum=1, maximum=8))
+        put("start", v.real("RecordOptions start", self.start))
+        put("date", v.vector("RecordOptions date", self.date, 4))
         if self.frame_range is not None:
-            a, b = self.frame_range
+            if isinstance(self.frame_range, (str, bytes)) or not isinstance(self.frame_range, (tuple, list)) \
+                    or len(self.frame_range) != 2:
+                raise UsageTypeError(f"RecordOptions frame_range must be (A, B) or None, got {self.frame_range!r}")
+            a = v.whole("RecordOptions frame_range start", self.frame_range[0])
+            b = v.whole("RecordOptions frame_range end", self.frame_range[1])
             if not 0 <= a < b <= self.frames:
                 raise RenderError(f"frame range {a}:{b} is outside the recording's frames 0:{self.frames}: "
                                   "give A:B with 0 <= A < B <= the number of frames")
+            put("frame_range", (a, b))
+        if self.keys is not None:
+            v.instance("RecordOptions keys", self.keys, KeyTimeline, " (KeyTimeline.parse('A@2-5')) or None")
+        if self.mouse is not None:
+            v.instance("RecordOptions mouse", self.mouse, MouseTimeline, " (MouseTimeline.parse(...)) or None")
+        for name in ("codec", "pix_fmt"):
+            if getattr(self, name) is not None:
+                v.instance(f"RecordOptions {name}", getattr(self, name), str, " (an FFmpeg name) or None")
+        if self.crf is not None:
+            put("crf", v.whole("RecordOptions crf", self.crf, maximum=63))
+        for name in ("lossless", "force"):
+            v.instance(f"RecordOptions {name}", getattr(self, name), bool)
 
     @property
     def recorded(self) -> range:
@@ -158,6 +190,9 @@ class FrameSource:
         for k in range(-o.warmup, o.recorded.start):
             self.draw(k)
         pending: list[tuple[int, int]] = []  # (frame, pbo) whose readback has started
+        # Under a watchdog each pass has finished when draw() returns: nothing is left to overlap, and a frame
+        # handed over at once is a frame a forced stop keeps.
+        depth = 1 if self.renderer.after_pass is not None else RING
         for k in o.recorded:
             if stop():
                 break
@@ -165,7 +200,7 @@ class FrameSource:
             slot = k % RING
             fbo.read_into(self.pbos[slot], components=4, alignment=1)
             pending.append((k, slot))
-            if len(pending) == RING:  # finish the oldest readback only when every pixel buffer is in flight
+            if len(pending) == depth:  # finish the oldest readback only when every pixel buffer is in flight
                 yield self._finish(pending.pop(0)[1])
         while pending:
             yield self._finish(pending.pop(0)[1])
@@ -213,8 +248,14 @@ class _Encoder(threading.Thread):
 def record(ctx: moderngl.Context, project: Project, output: str, options: RecordOptions, *,
            glsl_version: str = "300es", include_dirs: tuple[Path, ...] = (),
            defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
-           progress: Callable[[int, int, float], None] | None = None) -> RecordResult:
+           progress: Callable[[int, int, float], None] | None = None,
+           watchdog: Watchdog | None = None) -> RecordResult:
     """Record `project` to `output` (any format video.open_writer knows); Ctrl-C/SIGTERM keep a valid file.
+
+    A watchdog (shadertoy_local.watchdog) guards the recording: the CLI passes one (entered) with its
+    --frame-timeout; without one, a watchdog with no frame limit still answers signals. When a signal comes
+    while a frame keeps the GPU busy for more than a second, it saves the frames so far and ends the process
+    (exit code 130).
 
     Example:
         >>> record(ctx, project, "out.mp4", RecordOptions(frames=120))  # doctest: +SKIP
@@ -222,13 +263,44 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
     check_destination(output, force=options.force, indices=options.recorded)
     renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, defines=defines,
                                time_wrap=time_wrap)
-    renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
-    source = FrameSource(ctx, renderer, options)
-    writer = open_writer(output, options.size, options.fps, codec=options.codec, crf=options.crf,
-                         pix_fmt=options.pix_fmt, lossless=options.lossless, first_index=options.recorded.start)
+    try:
+        renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
+        source = FrameSource(ctx, renderer, options)
+    except BaseException:
+        renderer.release()
+        raise
+    try:
+        writer = open_writer(output, options.size, options.fps, codec=options.codec, crf=options.crf,
+                             pix_fmt=options.pix_fmt, lossless=options.lossless, first_index=options.recorded.start,
+                             force=options.force)
+    except BaseException:
+        source.release()
+        renderer.release()
+        raise
+    if watchdog is not None:  # the caller's, already watching
+        return _record_frames(source, writer, output, options, watchdog, progress)
+    with Watchdog("shadertoy-local record") as dog:
+        return _record_frames(source, writer, output, options, dog, progress)
+
+
+def _record_frames(source: FrameSource, writer: FrameWriter, output: str, options: RecordOptions, dog: Watchdog,
+                   progress: Callable[[int, int, float], None] | None) -> RecordResult:
+    """The frame loop of record(): frames to the encoder thread until done or stopped, then the save."""
     encoder = _Encoder(writer, source)
     stopping = threading.Event()
-    handlers = _catch_signals(stopping)
+    dog.on_stop = lambda signum: stopping.set()
+    dog.attach(source.renderer)
+    shown = "stdout" if output == "-" else output
+
+    def finish() -> str:
+        encoder.jobs.put(None)
+        encoder.join()
+        writer.close()
+        return f"{shown} holds the {writer.frames} frames recorded so far"
+
+    # Pillow writes GIF, WebP and APNG files whole at close(): saying how many frames it writes helps the wait.
+    save = dog.keep(Keeper(save=finish, saving=lambda: f"saving {writer.frames} frames to {shown}",
+                           lost=lambda: f"{shown} was not written: the {writer.frames} frames recorded are lost"))
     started = time.perf_counter()
     total = len(options.recorded)
     try:
@@ -240,14 +312,12 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
             if progress is not None:
                 progress(done, total, time.perf_counter() - started)
     finally:
-        encoder.jobs.put(None)
-        encoder.join()
-        _restore_signals(handlers)
         try:
-            writer.close()
+            dog.answered()
+            save()  # the signal handlers stay installed until the file is complete
         finally:
             source.release()
-            renderer.release()
+            source.renderer.release()
     if encoder.error is not None:
         raise encoder.error
     return RecordResult(writer.frames, stopping.is_set(), time.perf_counter() - started, output)
@@ -269,17 +339,6 @@ def iter_frames(ctx: moderngl.Context, project: Project, options: RecordOptions,
     finally:
         source.release()
         renderer.release()
-
-
-def _catch_signals(stopping: threading.Event) -> dict[int, Any]:
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    return {sig: signal.signal(sig, lambda *_: stopping.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
-
-
-def _restore_signals(handlers: dict[int, Any]) -> None:
-    for sig, handler in handlers.items():
-        signal.signal(sig, handler)
 
 
 def progress_bar(stream: Any = None) -> Callable[[int, int, float], None]:

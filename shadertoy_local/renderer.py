@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from . import validate
 from .diagnostics import explain_host_errors, map_diagnostics, parse_log
 from .errors import RenderError, ShaderCompileError
 from .frame import FrameState
@@ -163,6 +164,7 @@ class ImageRenderer:
     """
 
     def __init__(self, ctx: moderngl.Context, source: AssembledSource) -> None:
+        validate.instance("source", source, AssembledSource, " (from assemble_image_pass(...))")
         self.ctx = ctx
         self.source = source
         self.program = compile_program(ctx, source)

@@ -41,6 +41,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 from urllib.parse import urlparse
 
+from .diagnostics import Diagnostic
 from .errors import ProjectError
 from .project import (
     DEFAULT_SAMPLERS,
@@ -53,7 +54,7 @@ from .project import (
     cubemap_faces,
 )
 from .source import ShaderSource
-from .textfile import read_source_text
+from .textfile import read_file_bytes, read_source_text
 
 MISSING_MEDIA = ("error", "black")
 
@@ -97,7 +98,7 @@ def read_document(path: Path, what: str, needs: str) -> str:
     try:
         if path.is_dir():
             raise ProjectError(f"{shown}: is a folder: give a {what} file")
-        data = path.read_bytes() if path.is_file() else None
+        data = read_file_bytes(path, what=what) if path.is_file() else None  # regular files, size-limited
     except OSError:
         data = None  # read_source_text below gives the precise message
     if data is not None and not data.strip():
@@ -206,7 +207,9 @@ class _JsonLoader:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             hint = " (the file looks truncated)" if exc.pos >= len(text.rstrip()) else ""
-            raise ProjectError(f"{self.shown}:{exc.lineno}:{exc.colno}: not valid JSON: {exc.msg}{hint}") from None
+            message = f"not valid JSON: {exc.msg}{hint}"
+            raise ProjectError(f"{self.shown}:{exc.lineno}:{exc.colno}: {message}",
+                               Diagnostic("error", message, self.shown, exc.lineno, exc.colno)) from None
         except RecursionError:
             raise ProjectError(f"{self.shown}: JSON nested too deeply to be a Shadertoy shader") from None
         except ValueError as exc:  # e.g. an integer literal longer than Python converts

@@ -2,13 +2,16 @@
 
 The site renders 180 s once, up front; here the samples are drawn block by block into an RGBA32F target (one
 sample per pixel, left and right in red and green), read back, clipped to [-1, 1] and written as 16-bit PCM.
+`write_wav` takes the blocks as they come (`sound_blocks`), so memory stays one block (4 MiB) whatever the length;
+the length is limited by what a WAV file holds (4 GiB of data: MAX_SECONDS, about 6.7 hours).
 """
 
 from __future__ import annotations
 
+import math
 import os
 import wave
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
@@ -26,6 +29,8 @@ if TYPE_CHECKING:
 SAMPLE_RATE = 44100
 ROW = 2048  # samples per row of the target
 BLOCK_ROWS = 256  # rows per draw: 524288 samples (about 12 s) per block
+MAX_SAMPLES = (2**32 - 1 - 36) // 4  # a WAV's sizes are 32-bit: 4 GiB less its header, 4 bytes per stereo sample
+MAX_SECONDS = MAX_SAMPLES / SAMPLE_RATE  # 24347.9 s
 
 
 def sound_file_project(path: Path) -> Project:
@@ -34,30 +39,54 @@ def sound_file_project(path: Path) -> Project:
     return Project.build(image=Pass.image(silent), sound=Pass.sound(ShaderSource.from_file(path)), path=path)
 
 
-def render_sound(ctx: moderngl.Context, project: Project, *, duration: float, glsl_version: str = "300es",
-                 include_dirs: Sequence[Path] = ()) -> np.ndarray:
-    """The project's Sound pass as float32 samples, shape (n, 2), n = round(duration * 44100)."""
+def sample_count(duration: float) -> int:
+    """round(duration * 44100), refused (ProjectError naming the limit) unless 1 <= it <= what a WAV holds."""
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)):
+        raise ProjectError(f"sound duration must be a number of seconds, got {duration!r}")
+    if not math.isfinite(duration) or not 0 < duration <= MAX_SECONDS:
+        raise ProjectError(f"sound duration {duration:g} s is outside what a WAV file holds: give 0 < duration <= "
+                           f"{math.floor(MAX_SECONDS)} s (4 GiB of 16-bit stereo at {SAMPLE_RATE} Hz, about 6.7 hours)")
+    count = round(duration * SAMPLE_RATE)
+    if count < 1:
+        raise ProjectError(f"sound duration {duration:g} s is less than one sample (1/{SAMPLE_RATE} s)")
+    return count
+
+
+def sound_blocks(ctx: moderngl.Context, project: Project, *, duration: float, glsl_version: str = "300es",
+                 include_dirs: Sequence[Path] = ()) -> Iterator[np.ndarray]:
+    """The project's Sound pass as float32 blocks of up to 524288 samples, shape (n, 2), in order; the first
+    `next()` compiles the pass. Together they hold round(duration * 44100) samples."""
     if project.sound is None:
         where = f"{project.path}: " if project.path else ""
         raise ProjectError(f"{where}the project has no Sound pass (a pass with vec2 mainSound(int samp, float time))")
-    count = round(duration * SAMPLE_RATE)
+    count = sample_count(duration)
     renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, kinds=("sound",))
     target = ctx.framebuffer([ctx.texture((ROW, BLOCK_ROWS), 4, dtype="f4")])
-    out = np.empty((count, 2), dtype=np.float32)
     try:
         for offset in range(0, count, ROW * BLOCK_ROWS):
             rows = min(BLOCK_ROWS, -(-(count - offset) // ROW))
             renderer.draw_sound(offset, (ROW, rows), target)
             data = np.frombuffer(target.read(viewport=(0, 0, ROW, rows), components=4, dtype="f4"), np.float32)
             block = data.reshape(-1, 4)[:, :2]  # row 0 first: sample order
-            n = min(len(block), count - offset)
-            out[offset:offset + n] = block[:n]
+            yield block[:min(len(block), count - offset)]
     finally:
         renderer.targets.unbind()
         for tex in target.color_attachments:
             tex.release()
         target.release()
         renderer.release()
+
+
+def render_sound(ctx: moderngl.Context, project: Project, *, duration: float, glsl_version: str = "300es",
+                 include_dirs: Sequence[Path] = ()) -> np.ndarray:
+    """The project's Sound pass as float32 samples, shape (n, 2), n = round(duration * 44100), in memory
+    (8 bytes a sample: for long sounds give `sound_blocks` to `write_wav` instead)."""
+    out = np.empty((sample_count(duration), 2), dtype=np.float32)
+    offset = 0
+    for block in sound_blocks(ctx, project, duration=duration, glsl_version=glsl_version,
+                              include_dirs=include_dirs):
+        out[offset:offset + len(block)] = block
+        offset += len(block)
     return out
 
 
@@ -66,17 +95,20 @@ def check_wav_path(path: str | os.PathLike[str]) -> Path:
     return check_output_path(path, (".wav",))
 
 
-def write_wav(path: str | os.PathLike[str], samples: np.ndarray) -> Path:
-    """Stereo 16-bit PCM at 44100 Hz; values beyond [-1, 1] are clipped. Written atomically."""
+def write_wav(path: str | os.PathLike[str], samples: np.ndarray | Iterable[np.ndarray]) -> Path:
+    """Stereo 16-bit PCM at 44100 Hz from an (n, 2) array or blocks of them (e.g. `sound_blocks`), written as they
+    come; values beyond [-1, 1] are clipped. Written atomically."""
     p = check_wav_path(path)
-    pcm = (np.clip(np.nan_to_num(samples), -1.0, 1.0) * 32767.0).round().astype("<i2")
+    blocks = [samples] if isinstance(samples, np.ndarray) else samples
 
     def write(f: IO[bytes]) -> None:
         with wave.open(f, "wb") as w:
             w.setnchannels(2)
             w.setsampwidth(2)
             w.setframerate(SAMPLE_RATE)
-            w.writeframes(pcm.tobytes())
+            for block in blocks:
+                pcm = (np.clip(np.nan_to_num(block), -1.0, 1.0) * 32767.0).round().astype("<i2")
+                w.writeframesraw(pcm.tobytes())
 
     atomic_write(p, write)
     return p

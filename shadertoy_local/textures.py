@@ -14,6 +14,7 @@ import numpy as np
 
 from .errors import ProjectError
 from .project import cubemap_faces
+from .textfile import MEDIA_LIMIT_BYTES, check_regular_file, read_file_bytes
 
 if TYPE_CHECKING:
     import moderngl
@@ -29,6 +30,9 @@ def read_image(path: Path, *, vflip: bool) -> tuple[np.ndarray, int]:
     """
     from PIL import Image, UnidentifiedImageError
 
+    if not path.exists():
+        raise ProjectError(f"{path}: no such image file")
+    check_regular_file(path, what="texture image")  # a FIFO would block Pillow; /dev/zero never ends
     try:
         with Image.open(path) as image:
             image.load()
@@ -71,10 +75,7 @@ def cubemap_texture(ctx: moderngl.Context, first_face: Path, *, mipmaps: bool) -
 
 def read_volume(path: Path) -> tuple[np.ndarray, tuple[int, int, int], int, str]:
     """A .bin volume as (data, (x, y, z), channels, moderngl dtype)."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ProjectError(f"{path}: cannot read volume file ({exc.strerror or exc})") from None
+    raw = read_file_bytes(path, what="volume file", limit=MEDIA_LIMIT_BYTES)
     if len(raw) < VOLUME_HEADER.size:
         raise ProjectError(f"{path}: {len(raw)} bytes is too short for a volume header ({VOLUME_HEADER.size} bytes)")
     _, x, y, z, channels, _, fmt = VOLUME_HEADER.unpack_from(raw)

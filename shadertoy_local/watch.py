@@ -24,6 +24,9 @@ from pathlib import Path
 DEBOUNCE_QUIET_MS = 10
 DEBOUNCE_MAX_MS = 80
 POLL_INTERVAL_S = 0.02
+# How long the native watcher waits for a first event before it reports that its watch is in place (see
+# _native_loop); later waits of the same length are idle wake-ups that do nothing.
+READY_LOOK_MS = 50
 
 
 def _existing_folder(path: Path) -> Path:
@@ -83,17 +86,22 @@ class DependencyWatcher:
         self._thread = threading.Thread(target=target, args=(self._folders, self._stop), daemon=True,
                                         name="shadertoy-local-watch")
         self._thread.start()
-        # A save between the last load and this watch starting would otherwise go unseen: look once now.
+        # A save between the last load and this watch starting would otherwise go unseen: look once now, and once
+        # more from the thread when its watch is in place (a save between this look and then is seen there).
         self._on_change()
 
     def _native_loop(self, folders: frozenset[Path], stop: threading.Event) -> None:
         import watchfiles
 
         try:
+            watching = False
+            # The watch is in place once the generator yields anything: changes, or the empty set of a timeout.
             for changes in watchfiles.watch(*folders, watch_filter=None, recursive=False, stop_event=stop,
                                             debounce=DEBOUNCE_MAX_MS, step=DEBOUNCE_QUIET_MS,
+                                            rust_timeout=READY_LOOK_MS, yield_on_timeout=True,
                                             raise_interrupt=False, ignore_permission_denied=True):
-                if any(self._relevant(p) for _, p in changes):
+                if not watching or any(self._relevant(p) for _, p in changes):
+                    watching = True
                     self._on_change()
         except Exception as exc:  # inotify limits, unsupported file systems, ...
             if stop.is_set():
@@ -116,6 +124,7 @@ class DependencyWatcher:
 
     def _poll_loop(self, folders: frozenset[Path], stop: threading.Event) -> None:
         last = self._signature()
+        self._on_change()  # what changed before this first signature would go unseen otherwise
         while not stop.wait(POLL_INTERVAL_S):
             now = self._signature()
             if now == last:

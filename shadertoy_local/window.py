@@ -13,7 +13,6 @@ reach the shader's keyboard state; every other key does.
 
 from __future__ import annotations
 
-import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -26,6 +25,7 @@ from .frame import Clock, FrameState, Tick, idate_now
 from .input import GLFW_TO_KEYCODE, KeyboardState, MouseState
 from .live import ProgramReloader, ReloadResult
 from .watch import DependencyWatcher
+from .watchdog import DEFAULT_FRAME_TIMEOUT_S, Watchdog
 
 CONTROLS = """\
 controls (Ctrl + key, so that shaders keep every plain key):
@@ -59,6 +59,7 @@ class RunOptions:
     quit_after: int = 0
     assets: Path | None = None
     missing_media: str = "error"
+    frame_timeout: float = DEFAULT_FRAME_TIMEOUT_S  # seconds one pass may keep the GPU busy (0: no limit)
 
 
 class LiveWindow:
@@ -106,9 +107,12 @@ class LiveWindow:
                                         defines=dict(self.options.defines), time_wrap=self.options.time_wrap)
         self._queries = [self.ctx.query(time=True) for _ in range(3)]
         self._install_callbacks()
-        previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
         self.watcher = DependencyWatcher(self._on_files_changed, force_polling=self.options.force_polling,
                                          on_notice=self.messages.say)
+        # Signals close the window; one that comes while a frame keeps the GPU busy ends the process (watchdog).
+        self.watchdog = Watchdog("shadertoy-local run", frame_timeout=self.options.frame_timeout, err=self.err)
+        self.watchdog.on_stop = self._on_signal
+        self.watchdog.__enter__()
         try:
             fb = glfw.get_framebuffer_size(self.window)
             self.messages.say(f"shadertoy-local run: {self.options.shader} ({fb[0]}x{fb[1]}, GLSL {glsl_version}, "
@@ -119,10 +123,10 @@ class LiveWindow:
             self._apply(self.reloader.load())
             self.watcher.set_files(self.reloader.dependencies)
             self._loop()
+            self.watchdog.answered()
         finally:
             self.watcher.close()
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+            self.watchdog.close()
             self.reloader.release()
         self.events.emit("quit", frames=self.frames_drawn)
         return 0
@@ -143,7 +147,7 @@ class LiveWindow:
         glfw.set_window_refresh_callback(w, lambda _w: self._want_redraw())
 
     # ---- callbacks (main thread, from poll/wait_events) -------------------------------------------------------
-    def _on_signal(self, signum: int, frame: Any) -> None:
+    def _on_signal(self, signum: int) -> None:
         self.glfw.set_window_should_close(self.window, True)
 
     def _on_files_changed(self) -> None:
@@ -203,10 +207,14 @@ class LiveWindow:
         if key == glfw.KEY_P:
             if clock.paused:
                 clock.resume()
+                self._title_at, self._frames_since_title = time.perf_counter(), 0  # measure fps afresh
                 self.messages.say("resumed")
             else:
                 clock.pause()
-                self.messages.say(f"paused at iTime {clock.time:.3f}, iFrame {clock.frame}")
+                shown = clock.last  # the frame on screen (clock.frame is the next one), what Ctrl+S writes
+                time_shown, frame_shown = (shown.time, shown.frame) if shown else (clock.time, clock.frame)
+                self.messages.say(f"paused at iTime {time_shown:.3f}, iFrame {frame_shown}")
+            self._set_title()
         elif key == glfw.KEY_R:
             clock.reset()
             self.messages.say("reset: iTime 0, iFrame 0")
@@ -274,7 +282,7 @@ class LiveWindow:
 
     def _apply(self, result: ReloadResult) -> None:
         """Report a reload result; swap state that depends on it."""
-        file = str(self.options.shader)
+        file = str(self.reloader.main_file())  # a folder's shadertoy.toml, the file an editor has open
         if result.kind == "reloaded":
             if self.options.reset_on_reload:
                 self.clock.reset()
@@ -340,6 +348,8 @@ class LiveWindow:
         if renderer is None:
             screen.clear(0.0, 0.0, 0.0, 1.0)
         else:
+            if renderer.after_pass is None:  # a new program: wait for each pass under the watchdog
+                self.watchdog.attach(renderer)
             query = self._queries[self._query_index % 3]
             with query:
                 target = renderer.draw(state, "rgba8")
@@ -374,13 +384,24 @@ class LiveWindow:
             screen.clear(*ERROR_BORDER, 1.0, viewport=rect)
 
     def _update_title(self) -> None:
+        """After each drawn frame: the fps measured over the last half second; while paused, no fps at all."""
         self._frames_since_title += 1
         now = time.perf_counter()
+        if self.clock.paused:
+            self._set_title()  # a step or a redraw: the frame number changed, or [ERROR] came or went
+            return
         if now - self._title_at < TITLE_INTERVAL_S:
             return
-        fps = self._frames_since_title / (now - self._title_at) if self._title_at else 0.0
+        fps = self._frames_since_title / (now - self._title_at) if self._title_at else None
         self._title_at, self._frames_since_title = now, 0
-        marks = (" [ERROR]" if self.reloader.failed or self.reloader.renderer is None else "") + \
-            (" [paused]" if self.clock.paused else "")
-        self.glfw.set_window_title(self.window, f"{self.name}{marks} - {fps:.0f} fps, {self._gpu_ms:.2f} ms GPU "
-                                                f"- shadertoy-local")
+        self._set_title(fps)
+
+    def _set_title(self, fps: float | None = None) -> None:
+        """`name [ERROR] - 60 fps, 0.12 ms GPU`, or `name [paused at iFrame 63]`; no fps until one is measured."""
+        marks = " [ERROR]" if self.reloader.failed or self.reloader.renderer is None else ""
+        if self.clock.paused:
+            shown = self.clock.last
+            marks += f" [paused at iFrame {shown.frame if shown else self.clock.frame}]"
+        elif fps is not None:
+            marks += f" - {fps:.0f} fps, {self._gpu_ms:.2f} ms GPU"
+        self.glfw.set_window_title(self.window, f"{self.name}{marks} - shadertoy-local")

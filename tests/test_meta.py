@@ -11,7 +11,8 @@ import shadertoy_local
 EXPECTED = {
     "ComparisonResult", "ContextError", "Diagnostic", "FrameState", "ImageRenderer", "IncludeError", "Input",
     "OutputError", "Pass", "Project", "ProjectError", "ProjectRenderer", "RecordOptions", "RenderError", "Sampler",
-    "ShaderCompileError", "ShaderSource", "ShadertoyLocalError", "assemble_image_pass", "compare",
+    "ShaderCompileError", "ShaderSource", "ShadertoyLocalError", "UsageError", "UsageTypeError",
+    "assemble_image_pass", "compare",
     "headless_context", "iter_frames", "load_project", "record", "render",
 }
 
@@ -23,7 +24,8 @@ def test_exported_names():
 
 
 def test_error_tree():
-    for name in ("ContextError", "IncludeError", "OutputError", "ProjectError", "RenderError", "ShaderCompileError"):
+    for name in ("ContextError", "IncludeError", "OutputError", "ProjectError", "RenderError", "ShaderCompileError",
+                 "UsageError", "UsageTypeError"):
         assert issubclass(getattr(shadertoy_local, name), shadertoy_local.ShadertoyLocalError)
 
 

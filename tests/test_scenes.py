@@ -133,7 +133,7 @@ def test_json_scenes_and_their_errors(tmp_path):
         load_scene(write(tmp_path, bad, "scene.json"))
     with pytest.raises(SceneError, match=r"scene\.json:1: not valid JSON"):
         load_scene(write(tmp_path, '{"objects": [', "scene.json"))
-    with pytest.raises(SceneError, match=r"scene\.toml: not valid TOML"):
+    with pytest.raises(SceneError, match=r"scene\.toml:1:10: error: not valid TOML"):
         load_scene(write(tmp_path, "[[objects]\nshape = 1\n"))
 
 

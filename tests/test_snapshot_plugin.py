@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -141,6 +142,30 @@ def test_html_report_loads_three_images_per_test_in_a_browser(pytester, tmp_path
                    capture_output=True, timeout=120)
     pixels = np.asarray(Image.open(shot).convert("RGB"))
     assert pixels.std() > 5, "the screenshot shows the page, not a blank"
+
+    # The four columns fit a 1280-pixel window (and wrap in a narrow one): nothing sticks out to the right.
+    probe = report.with_name("report_width.html")
+    probe.write_text(text.replace("</body>", _WIDTH_PROBE + "</body>"))
+    for width in (1280, 600):
+        dom = subprocess.run([browser, *flags, "--virtual-time-budget=2000", f"--window-size={width},800",
+                              "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=120).stdout
+        found = [re.search(rf'data-{name}="([\d.]+)"', dom) for name in ("viewport", "scroll-width", "right")]
+        assert all(found), dom[-500:]
+        viewport, scroll_width, right = (float(m[1]) for m in found if m)
+        assert viewport == width, f"the window was {viewport} px wide, not {width}"
+        assert scroll_width <= width and right <= width, f"at {width} px: scrollWidth {scroll_width}, " \
+                                                          f"rightmost image edge {right}"
+
+
+# Appended to a copy of the report: the page's width as laid out, and the rightmost edge of any image.
+_WIDTH_PROBE = """<script>
+window.addEventListener("load", () => {
+  const b = document.body;
+  b.dataset.viewport = window.innerWidth;
+  b.dataset.scrollWidth = document.documentElement.scrollWidth;
+  b.dataset.right = Math.max(...[...document.images].map(i => i.getBoundingClientRect().right));
+});
+</script>"""
 
 
 def test_compare_api_and_command(tmp_path):

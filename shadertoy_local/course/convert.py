@@ -17,6 +17,12 @@ ones that decide how an image looks:
 - the students' own choices (implementations disagree; ours): position/rotation animation base + amplitude *
   sin(speed * t); a box's size.w rounds it by growing it (sdBox(p, b) - r); the Mandelbulb at (0, 1, 0); the weird
   fractal at the origin with s = 1.0.
+
+Importing (`import_course`) writes only inside the output folder and loses nothing: a scene name must be a plain
+name (letters, digits, `_`, `$`, `-` and spaces, at most 64 characters, no path: `../x` or `/x` is refused, not
+rewritten), two names may not give the same file, every file is converted and parsed back before any is written,
+and without `force` an existing file is never replaced (all are checked before the first is written).
+A course-scenes.json is checked field by field: every error names the JSON path (scenes.Main.shapes[2].op[1]).
 """
 
 from __future__ import annotations
@@ -24,13 +30,15 @@ from __future__ import annotations
 import json
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
+from ..encode import atomic_write
 from ..scene.model import SceneError, parse_scene_text
 from .host import UNIFORM_DEFAULTS
-from .scenes_js import TemplateScene, TemplateShape, read_scenes
+from .scenes_js import COLOR_SETTINGS, TemplateScene, TemplateShape, read_scenes
 
 Vec3 = tuple[float, float, float]
 
@@ -164,39 +172,107 @@ _JSON_SETTINGS = ("backgroundColor", "maxMarchingSteps", "showFloor", "mandelbul
                   "backgroundColor3")
 
 
-def _shape_from_json(raw: dict[str, Any]) -> TemplateShape:
+_JSON_SHAPE_FIELDS = ("position", "size", "rotation_deg", "op", "color", "animate_position", "animate_rotation")
+_FLOAT32_MAX = 3.4028234663852886e38  # the GPU gets float32 of every number
+
+
+class _BadJson(Exception):
+    """A field of a course-scenes.json that is not what the template's list holds: (JSON path, what is wrong)."""
+
+
+def _shown(value: Any) -> str:
+    text = json.dumps(value)  # as the file spells it: null, NaN, Infinity, "text"
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _field(raw: dict[str, Any], key: str, where: str) -> Any:
+    if key not in raw:
+        raise _BadJson(f"{where}: '{key}' is missing")
+    return raw[key]
+
+
+def _object(value: Any, where: str, what: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _BadJson(f"{where}: expected {what} (a JSON object), got {_shown(value)}")
+    return value
+
+
+def _json_number(value: Any, where: str) -> float:
+    """A number the GPU can hold as float32; true/false count as 1/0, as a Float32Array stores them."""
+    if isinstance(value, bool):
+        return float(value)
+    if not isinstance(value, (int, float)):
+        raise _BadJson(f"{where}: expected a number, got {_shown(value)}")
+    x = float(value) if isinstance(value, float) or abs(value) < 2**1000 else math.inf
+    if not math.isfinite(x) or abs(x) > _FLOAT32_MAX:
+        raise _BadJson(f"{where}: {_shown(value)} is not a finite number float32 can hold (|x| <= 3.4e38)")
+    return x
+
+
+def _json_vector(value: Any, where: str, low: int, high: int) -> list[float]:
+    if not isinstance(value, list) or not low <= len(value) <= high:
+        count = f"{low}" if low == high else f"{low} to {high}"
+        raise _BadJson(f"{where}: expected a list of {count} numbers, got {_shown(value)}")
+    return [_json_number(x, f"{where}[{i}]") for i, x in enumerate(value)]
+
+
+def _shape_from_json(raw: Any, where: str) -> TemplateShape:
+    shape = _object(raw, where, "a shape")
+
     def four(key: str, zero_w: bool = False) -> tuple[float, float, float, float]:
-        v = [float(x) for x in raw[key]] + [0.0] * (4 - len(raw[key]))
+        v = _json_vector(_field(shape, key, where), f"{where}.{key}", 1, 4)
+        v += [0.0] * (4 - len(v))
         return (v[0], v[1], v[2], 0.0 if zero_w else v[3])
 
-    kind = _JSON_KINDS.get(raw["type"])
+    kind_name = _field(shape, "type", where)
+    kind = _JSON_KINDS.get(kind_name) if isinstance(kind_name, str) else None
     if kind is None:
-        raise ValueError(f"unknown shape type {raw['type']!r} (expected sphere, box or torus)")
+        raise _BadJson(f"{where}.type: unknown shape type {_shown(kind_name)} (expected sphere, box or torus)")
     return TemplateShape(kind, four("position", True), four("size"), four("rotation_deg", True), four("op"),
                          four("color", True), four("animate_position"), four("animate_rotation"))
+
+
+def _scenes_from_data(data: Any) -> list[TemplateScene]:
+    scenes = []
+    for index, (name, raw) in enumerate(_object(_field(_object(data, "the file", "the scene list"), "scenes",
+                                                       "the file"), "scenes", "scenes by name").items()):
+        where = f"scenes.{name}"
+        scene = _object(raw, where, "a scene")
+        listed = _field(scene, "shapes", where)
+        if not isinstance(listed, list):
+            raise _BadJson(f"{where}.shapes: expected a list of shapes, got {_shown(listed)}")
+        shapes = [_shape_from_json(s, f"{where}.shapes[{i}]") for i, s in enumerate(listed)]
+        raw_settings = _object(_field(scene, "settings", where), f"{where}.settings", "the settings")
+        settings: dict[str, float | tuple[float, ...]] = {}
+        for key in _JSON_SETTINGS:
+            value = _field(raw_settings, key, f"{where}.settings")
+            at = f"{where}.settings.{key}"
+            settings[key] = tuple(_json_vector(value, at, 3, 4)) if key in COLOR_SETTINGS else \
+                _json_number(value, at)
+        scenes.append(TemplateScene(name, index, tuple(s for s in shapes if s.kind == "Sphere"),
+                                    tuple(s for s in shapes if s.kind == "Box"),
+                                    tuple(s for s in shapes if s.kind == "Torus"), settings))
+    return scenes
 
 
 def scenes_from_json(path: str | Path) -> list[TemplateScene]:
     """The scene list of a course-scenes.json file (the template's scene list transcribed as data)."""
     src = Path(path)
     try:
-        data = json.loads(src.read_text(encoding="utf-8"))
-        scenes = []
-        for index, (name, raw) in enumerate(data["scenes"].items()):
-            shapes = [_shape_from_json(s) for s in raw["shapes"]]
-            settings: dict[str, float | tuple[float, ...]] = {}
-            for key in _JSON_SETTINGS:
-                value = raw["settings"][key]
-                settings[key] = tuple(float(x) for x in value) if isinstance(value, list) else float(value)
-            scenes.append(TemplateScene(name, index, tuple(s for s in shapes if s.kind == "Sphere"),
-                                        tuple(s for s in shapes if s.kind == "Box"),
-                                        tuple(s for s in shapes if s.kind == "Torus"), settings))
+        text = src.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(f"{src}: cannot read the course scene list: {exc}") from None
-    except (ValueError, KeyError, TypeError, IndexError) as exc:
-        raise SceneError(f"{src}: not a course scene list (a JSON object whose 'scenes' hold shapes and settings, "
-                         f"as specs/course-scenes.json): {exc!r}") from None
-    return scenes
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        raise SceneError(f"{src}: not valid JSON: {exc}") from None
+    except RecursionError:
+        raise SceneError(f"{src}: not a course scene list: nested too deeply for JSON to be read") from None
+    try:
+        return _scenes_from_data(data)
+    except _BadJson as exc:
+        raise SceneError(f"{src}: {exc} (a course scene list is a JSON object whose 'scenes' hold shapes and "
+                         "settings, as specs/course-scenes.json)") from None
 
 
 def slug(name: str) -> str:
@@ -214,17 +290,59 @@ def load_template_scenes(source: str | Path) -> list[TemplateScene]:
     return scenes_from_json(src)
 
 
-def import_course(source: str | Path, out_dir: str | Path) -> list[Path]:
-    """Write one scene file per course scene into out_dir; returns the files written. Each is parsed back before
-    it is written, so a scene that would not load is an error here, not later."""
+_SCENE_NAME = re.compile(r"[A-Za-z0-9_$][A-Za-z0-9_$ -]{0,63}")
+
+
+def scene_file_name(name: str, source: str | Path) -> str:
+    """The file name a course scene is written under (slug + .toml); SceneError for a name that is not plain."""
+    if not isinstance(name, str) or not _SCENE_NAME.fullmatch(name):
+        raise SceneError(f"{source}: scene name {name!r} is not a plain name (letters, digits, _, $, - and spaces, "
+                         "at most 64 characters, no path): rename the scene")
+    return f"{slug(name)}.toml"
+
+
+def import_course(source: str | Path, out_dir: str | Path, *, force: bool = False) -> list[Path]:
+    """Write one scene file per course scene into out_dir; returns the files written.
+
+    Every scene is converted and parsed back, and every target checked, before the first file is written: a
+    scene that would not load, a name that is not plain or two scenes that give the same file name are errors
+    here, and so is an existing file unless `force` (see the module docstring)."""
     scenes = load_template_scenes(source)
     out = Path(out_dir)
+    files: list[tuple[Path, str]] = []
+    seen: dict[str, str] = {}
+    for scene in scenes:
+        name = scene_file_name(scene.name, source)
+        other = seen.setdefault(name.lower(), scene.name)  # case-insensitive file systems: Union.toml == union.toml
+        if other != scene.name:
+            raise SceneError(f"{source}: scenes {other!r} and {scene.name!r} would both be written as {name}: "
+                             "rename one of them")
+        target = out / name
+        text = scene_toml(scene)
+        try:
+            parse_scene_text(text, name, fmt="toml", path=target)
+        except SceneError as exc:
+            raise SceneError(f"{source}: scene {scene.name!r} does not convert to a scene file that loads "
+                             f"(nothing was written): {exc}") from None
+        files.append((target, text))
+    if out.exists() and not out.is_dir():
+        raise SceneError(f"{out}: not a folder: give a folder for the scene files")
+    existing = [t for t, _ in files if t.exists() or t.is_symlink()]
+    if existing and not force:
+        shown = ", ".join(t.name for t in existing[:3]) + (f" and {len(existing) - 3} more" if len(existing) > 3
+                                                             else "")
+        raise SceneError(f"{out}: {shown} already exist{'s' if len(existing) == 1 else ''}: pass --force to "
+                         "overwrite, or give another -o folder (nothing was written)")
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    for scene in scenes:
-        text = scene_toml(scene)
-        target = out / f"{slug(scene.name)}.toml"
-        parse_scene_text(text, str(target), fmt="toml", path=target)
-        target.write_text(text, encoding="utf-8")
+    for target, text in files:
+        atomic_write(target, _bytes_writer(text.encode("utf-8")), replace=force)
         written.append(target)
     return written
+
+
+def _bytes_writer(data: bytes) -> Callable[[IO[bytes]], None]:
+    def write(f: IO[bytes]) -> None:
+        f.write(data)
+
+    return write

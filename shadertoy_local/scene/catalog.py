@@ -3,6 +3,7 @@ overloads with their parameter types, the file that defines it), with the float6
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -76,9 +77,12 @@ def match_overload(prim: Primitive, args: list[object]) -> Overload | None:
 def _fits(glsl_type: str, value: object) -> bool:
     size = _TYPE_SIZES[glsl_type]
     if size == 1:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
-    return (isinstance(value, list) and len(value) == size
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value))
+        return _finite_number(value)
+    return isinstance(value, list) and len(value) == size and all(_finite_number(v) for v in value)
+
+
+def _finite_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def library_file(name: str) -> str:

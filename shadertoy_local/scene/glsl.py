@@ -12,8 +12,9 @@ import math
 
 import numpy as np
 
+from .. import validate
 from .catalog import library_file
-from .model import Scene, SceneObject, Vec3
+from .model import Scene, SceneError, SceneObject, Vec3
 
 FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
 
@@ -21,6 +22,8 @@ FAR = 100.0  # the running distance before the first object when there is no flo
 def num(x: float) -> str:
     """A GLSL float literal: shortest repr that round-trips, always with a decimal point or exponent."""
     x = float(x)
+    if not math.isfinite(x):  # GLSL has no literal for it: `nan.0` would fail to compile in generated code
+        raise SceneError(f"the scene holds {x!r}, which has no GLSL literal: every number must be finite")
     if x == 0.0:
         return "0.0"
     text = repr(x)
@@ -28,6 +31,11 @@ def num(x: float) -> str:
         mant, exp = text.lower().split("e")
         return f"{mant if '.' in mant else mant + '.0'}e{int(exp)}"
     return text if "." in text else text + ".0"
+
+
+def _comment_text(text: str) -> str:
+    """Text for a `//` comment: control characters (a newline would end the comment) written as escapes."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
 
 
 def vec(v: tuple[float, ...] | np.ndarray) -> str:
@@ -159,7 +167,7 @@ def _guarded(define: str) -> list[str]:
 
 def compile_scene(scene: Scene) -> str:
     """The scene as GLSL text for an image pass (see the module doc)."""
-    s = scene
+    s = validate.instance("scene", scene, Scene, " (from load_scene(path))")
     e = _Emitter(s)
     objects: list[str] = []
     for i, obj in enumerate(s.objects):
@@ -278,9 +286,10 @@ def compile_scene(scene: Scene) -> str:
         f"    fragColor = vec4(pow(max(col, vec3(0.0)), vec3({num(s.output.gamma)})), 1.0);",
         "}",
     ]
-    where = f" from {s.path.name}" if s.path else ""
+    where = f" from {_comment_text(s.path.name)}" if s.path else ""
     header = [
-        f"// {s.name}: compiled by shadertoy-local{where} (shadertoy-local scene compile). Edit this GLSL freely,",
+        f"// {_comment_text(s.name)}: compiled by shadertoy-local{where} (shadertoy-local scene compile). "
+        "Edit this GLSL freely,",
         "// or edit the scene file and compile again. Only what the scene uses is here: " + ", ".join(features) + ".",
         "",
         "// March settings: -D NAME=VALUE on the command line overrides them (see raymarch/config.glsl).",

@@ -1,8 +1,9 @@
-"""Line numbers of fields in a scene file, so an error can say `file:line`. tomllib and json give values only;
-this scans the text for where each table, array-of-tables entry and key starts.
+"""Lines and columns of fields in a scene file, so an error can say `file:line` (and carry the column for
+editors). tomllib and json give values only; this scans the text for where each table, array-of-tables entry and
+key starts.
 
-A field path is a tuple like ("objects", 2, "shape"). line_of() returns the line of the deepest part of the path
-it can find (the key, else its table, else line 1)."""
+A field path is a tuple like ("objects", 2, "shape"). where() returns the (line, column) of the deepest part of
+the path it can find (the key, else its table, else line 1, column 1); line_of() its line."""
 
 from __future__ import annotations
 
@@ -16,18 +17,21 @@ _KEY = re.compile(r"^\s*([A-Za-z0-9_\-]+|\"[^\"]*\")\s*=")
 
 
 class Locator:
-    def __init__(self, lines: dict[Path, int]) -> None:
+    def __init__(self, lines: dict[Path, tuple[int, int]]) -> None:
         self.lines = lines
 
-    def line_of(self, path: Path) -> int:
+    def where(self, path: Path) -> tuple[int, int]:
         for end in range(len(path), 0, -1):
             if path[:end] in self.lines:
                 return self.lines[path[:end]]
-        return 1
+        return 1, 1
+
+    def line_of(self, path: Path) -> int:
+        return self.where(path)[0]
 
 
 def toml_locator(text: str) -> Locator:
-    lines: dict[Path, int] = {}
+    lines: dict[Path, tuple[int, int]] = {}
     table: Path = ()
     counts: dict[Path, int] = {}
     for number, line in enumerate(text.splitlines(), 1):
@@ -40,25 +44,25 @@ def toml_locator(text: str) -> Locator:
                 table = (*keys, index)
             else:
                 table = keys
-            lines.setdefault(table, number)
+            lines.setdefault(table, (number, len(line) - len(line.lstrip()) + 1))
             continue
         k = _KEY.match(line)
         if k:
             key = k[1].strip('"')
-            lines.setdefault((*table, key), number)
+            lines.setdefault((*table, key), (number, k.start(1) + 1))
             # keys of an inline table on the same line: { amplitude = [...], speed = 1 }
-            for inner in re.findall(r"[{,]\s*([A-Za-z0-9_\-]+)\s*=", line[k.end():]):
-                lines.setdefault((*table, key, inner), number)
+            for inner in re.finditer(r"[{,]\s*([A-Za-z0-9_\-]+)\s*=", line[k.end():]):
+                lines.setdefault((*table, key, inner[1]), (number, k.end() + inner.start(1) + 1))
     return Locator(lines)
 
 
 def json_locator(text: str) -> Locator:
     """Positions of every object key and array element, by a small scan that follows json's own grammar."""
-    lines: dict[Path, int] = {}
+    lines: dict[Path, tuple[int, int]] = {}
     decoder = json.JSONDecoder()
     line_starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
 
-    def line_at(pos: int) -> int:
+    def line_at(pos: int) -> tuple[int, int]:
         lo, hi = 0, len(line_starts)
         while lo + 1 < hi:
             mid = (lo + hi) // 2
@@ -66,7 +70,7 @@ def json_locator(text: str) -> Locator:
                 lo = mid
             else:
                 hi = mid
-        return lo + 1
+        return lo + 1, pos - line_starts[lo] + 1
 
     def skip(pos: int) -> int:
         while pos < len(text) and text[pos] in " \t\r\n":
@@ -104,6 +108,6 @@ def json_locator(text: str) -> Locator:
 
     try:
         value(0, ())
-    except (ValueError, IndexError):
+    except (ValueError, IndexError, RecursionError):
         pass  # the caller has already parsed the text; a partial map is still useful
     return Locator(lines)

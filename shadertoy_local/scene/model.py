@@ -6,15 +6,19 @@ primitive 'sdSpere' (did you mean sdSphere?)`."""
 
 from __future__ import annotations
 
+import datetime as dt
 import difflib
 import json
 import math
 import re
 import sys
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any, NoReturn
 
+from .. import validate
+from ..diagnostics import Diagnostic, toml_syntax_diagnostic
 from ..errors import ProjectError
 from ..textfile import read_source_text
 from .catalog import Overload, Primitive, match_overload, primitives
@@ -180,12 +184,14 @@ class _Table:
             ctx.fail(path, f"expected a table (key = value pairs), got {_kind(data)}")
         self.data: dict[str, Any] = data
         self.used: set[str] = set()
+        self.known: set[str] = set()   # fields this table allows beyond those read (for the "allowed here" hint)
 
     def _get(self, key: str) -> Any:
         self.used.add(key)
         return self.data.get(key)
 
     def has(self, key: str) -> bool:
+        self.known.add(key)  # an optional field asked about is one this table allows, even when absent
         return key in self.data
 
     def number(self, key: str, default: float, *, minimum: float | None = None, above: float | None = None,
@@ -194,8 +200,10 @@ class _Table:
         if v is None:
             return default
         where = (*self.path, key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.ctx.fail(where, f"expected a number, got {_kind(v)}")
+        if not math.isfinite(v):
+            self.ctx.fail(where, f"expected a finite number, got {_short(v)}")
         if minimum is not None and v < minimum:
             self.ctx.fail(where, f"must be at least {minimum:g}, got {v:g}")
         if above is not None and v <= above:
@@ -248,6 +256,10 @@ class _Table:
             return default
         if not isinstance(v, str):
             self.ctx.fail((*self.path, key), f"expected a string, got {_kind(v)}")
+        bad = next((c for c in v if unicodedata.category(c) in ("Cc", "Zl", "Zp")), None)
+        if bad is not None:  # a newline or NUL would end the generated GLSL's header comment
+            self.ctx.fail((*self.path, key), f"must be one line of printable text, got {_short(v)} (holds "
+                          f"{bad!r}, a control character)")
         return v
 
     def table(self, key: str) -> _Table:
@@ -257,7 +269,7 @@ class _Table:
     def done(self, allowed_extra: tuple[str, ...] = ()) -> None:
         for key in self.data:
             if key not in self.used and key not in allowed_extra:
-                allowed = sorted(self.used | set(allowed_extra))
+                allowed = sorted(self.used | self.known | set(allowed_extra))
                 near = difflib.get_close_matches(key, allowed, n=1)
                 hint = f" (did you mean {near[0]}?)" if near else ""
                 self.ctx.fail((*self.path, key), f"unknown field{hint}; allowed here: {', '.join(allowed)}")
@@ -269,7 +281,9 @@ class _Context:
     locator: Locator
 
     def fail(self, path: Path, message: str) -> NoReturn:
-        raise SceneError(f"{self.name}:{self.locator.line_of(path)}: {_dotted(path)}: {message}")
+        line, column = self.locator.where(path)
+        text = f"{_dotted(path)}: {message}"
+        raise SceneError(f"{self.name}:{line}: {text}", Diagnostic("error", text, self.name, line, column))
 
 
 def _dotted(path: Path) -> str:
@@ -281,12 +295,45 @@ def _dotted(path: Path) -> str:
 
 def _kind(v: Any) -> str:
     return {bool: "true/false", int: "a number", float: "a number", str: "a string", list: "a list",
-            dict: "a table"}.get(type(v), type(v).__name__)
+            dict: "a table", dt.date: "a date", dt.datetime: "a date-time", dt.time: "a time of day"}.get(
+                type(v), type(v).__name__)
 
 
 def _short(v: Any) -> str:
-    text = json.dumps(v) if not isinstance(v, str) else repr(v)
+    """A value as the file spells it (TOML dates and nan included), cut to 40 characters."""
+    text = _spell(v, 3)
     return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _spell(v: Any, depth: int) -> str:
+    if isinstance(v, str):
+        return repr(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float) and not math.isfinite(v):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    if isinstance(v, (dt.date, dt.time)):  # dt.datetime is a dt.date
+        return v.isoformat()
+    if isinstance(v, list):
+        return "[" + (", ".join(_spell(x, depth - 1) for x in v[:8]) if depth else "...") + "]"
+    if isinstance(v, dict):
+        return "{" + (", ".join(f"{k} = {_spell(x, depth - 1)}" for k, x in list(v.items())[:8])
+                      if depth else "...") + "}"
+    return repr(v)
+
+
+def _check_finite(data: Any, ctx: _Context) -> None:
+    """Refuse nan and inf anywhere in the file, with its line: no field has a use for them, and they would reach
+    the generated GLSL as `nan.0`. Iterative, so a deeply nested file cannot exhaust the stack."""
+    stack: list[tuple[Any, Path]] = [(data, ())]
+    while stack:
+        value, where = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            ctx.fail(where, f"expected a finite number, got {_spell(value, 0)}")
+        if isinstance(value, dict):  # pushed last first, so the file's first bad value is the one reported
+            stack += reversed([(v, (*where, str(k))) for k, v in value.items()])
+        elif isinstance(value, list):
+            stack += reversed([(v, (*where, i)) for i, v in enumerate(value)])
 
 
 def _is_vec(v: Any, n: int) -> bool:
@@ -304,15 +351,26 @@ def parse_scene_text(text: str, name: str, *, fmt: str, path: FilePath | None = 
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise SceneError(f"{name}: not valid TOML: {exc}") from None
+            diagnostic = toml_syntax_diagnostic(name, text, exc)
+            raise SceneError(diagnostic.format(with_source=False), diagnostic) from None
+        except RecursionError:
+            raise SceneError(f"{name}: TOML nested too deeply to be a scene file") from None
+        except ValueError as exc:  # e.g. an integer literal longer than Python converts
+            raise SceneError(f"{name}: not usable TOML: {exc}") from None
         locator = toml_locator(text)
     else:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise SceneError(f"{name}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+            raise SceneError(f"{name}:{exc.lineno}: not valid JSON: {exc.msg}",
+                             Diagnostic("error", f"not valid JSON: {exc.msg}", name, exc.lineno, exc.colno)) from None
+        except RecursionError:
+            raise SceneError(f"{name}: JSON nested too deeply to be a scene file") from None
+        except ValueError as exc:  # e.g. an integer literal longer than Python converts
+            raise SceneError(f"{name}: not usable JSON: {exc}") from None
         locator = json_locator(text)
     ctx = _Context(name, locator)
+    _check_finite(data, ctx)
     top = _Table(data, (), ctx)
     scene = _read(top, path)
     top.done()
@@ -321,7 +379,7 @@ def parse_scene_text(text: str, name: str, *, fmt: str, path: FilePath | None = 
 
 def load_scene(path: str | FilePath) -> Scene:
     """Read a scene file (.toml or .json); SceneError names the file, line and field of any problem."""
-    p = FilePath(path)
+    p = validate.path("path", path)
     text = read_source_text(p)
     return parse_scene_text(text, str(p), fmt="json" if p.suffix.lower() == ".json" else "toml", path=p)
 

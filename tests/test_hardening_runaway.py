@@ -1,0 +1,261 @@
+"""Runaway shaders and odd files: nothing hangs (issue 14, section 3, and signals during a save).
+
+Real subprocesses, real signals, real llvmpipe frames that take seconds (a loop whose bound depends on a
+uniform, so the compiler cannot fold it, kept under llvmpipe's 65,535-iteration limit).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import av
+import pytest
+from PIL import Image
+
+from shadertoy_local import FrameState
+from shadertoy_local.errors import ProjectError
+from shadertoy_local.headless import render
+from shadertoy_local.testing import LiveProcess
+from shadertoy_local.textures import read_image, read_volume
+from shadertoy_local.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
+
+# Frames 0-2 are instant; from frame 3 on each frame takes seconds at 192x192 on llvmpipe (62,500 iterations
+# of sin per pixel).
+SLOW_FROM_FRAME_3 = """
+void mainImage(out vec4 c, in vec2 p) {
+    int n = iFrame < 3 ? 1 : 250 + int(iTime * 0.0);
+    float s = 0.0;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < 250; j++) s += sin(s + float(i * j));
+    c = vec4(vec3(fract(s)), 1.0);
+}
+"""
+# Every frame differs (frame number in red and green), so a GIF keeps each one.
+COUNTER = """
+void mainImage(out vec4 c, in vec2 p) {
+    c = vec4(mod(float(iFrame), 256.0) / 255.0, floor(float(iFrame) / 256.0) / 255.0, p.x / iResolution.x, 1.0);
+}
+"""
+
+
+def start(*args: str, cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "shadertoy_local", *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def cli(*args: str, cwd: Path, timeout: float = 60) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "shadertoy_local", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def one_line(err: str) -> str:
+    lines = [line for line in err.strip().splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+# ---- the frame limit --------------------------------------------------------------------------------------------
+def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path):
+    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
+    began = time.monotonic()
+    proc = cli("render", "slow.glsl", "-o", "out.png", "--size", "192x192", "--frame", "3",
+               "--frame-timeout", "1", cwd=tmp_path)
+    elapsed = time.monotonic() - began
+    line = one_line(proc.stderr)
+    assert proc.returncode == EXIT_TIMEOUT == 3, proc.stderr
+    assert line.startswith("shadertoy-local render: slow.glsl (Image): frame 3 ran longer than 1 s")
+    assert "--frame-timeout SECONDS" in line
+    assert not (tmp_path / "out.png").exists()
+    assert elapsed < 6.0  # the frame alone takes longer; without the limit this run lasts until it ends
+
+
+def test_bench_and_record_take_the_frame_limit_too(tmp_path):
+    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
+    bench = cli("bench", "slow.glsl", "--size", "192x192", "--frames", "2", "--warmup", "3",
+                "--frame-timeout", "1", cwd=tmp_path)
+    assert bench.returncode == EXIT_TIMEOUT and "slow.glsl (Image): frame 3 ran longer than 1 s" in bench.stderr
+    rec = cli("record", "slow.glsl", "-o", "r.mp4", "--size", "192x192", "--frames", "10", "--frame-timeout", "1",
+              cwd=tmp_path)
+    assert rec.returncode == EXIT_TIMEOUT, rec.stderr
+    assert "frame 3 ran longer than 1 s" in rec.stderr and "r.mp4 holds the 3 frames recorded so far" in rec.stderr
+    assert decoded_frames(tmp_path / "r.mp4") == 3
+    assert cli("record", "x.glsl", "-o", "y.mp4", "--frame-timeout", "-1", cwd=tmp_path).returncode == 2
+
+
+def decoded_frames(path: Path) -> int:
+    with av.open(str(path)) as container:
+        return sum(1 for _ in container.decode(video=0))
+
+
+# ---- signals while the GPU is busy ------------------------------------------------------------------------------
+def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path):
+    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
+    proc = start("record", "slow.glsl", "-o", "cut.mp4", "--size", "192x192", "--frames", "50", cwd=tmp_path)
+    time.sleep(2.5)  # frames 0-2 are done, frame 3 runs for seconds
+    proc.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    elapsed = time.monotonic() - sent
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert elapsed < 2.0, f"took {elapsed:.2f} s to stop"
+    line = one_line(err)
+    assert "stopped by SIGTERM while the GPU was still busy (slow.glsl (Image): frame 3)" in line
+    assert "cut.mp4 holds the 3 frames recorded so far" in line
+    assert decoded_frames(tmp_path / "cut.mp4") == 3
+
+
+def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path):
+    shader = tmp_path / "slow.glsl"
+    shader.write_text(SLOW_FROM_FRAME_3.replace("iFrame < 3", "iFrame < 0"))  # every frame is slow
+    live = LiveProcess(xvfb, shader, "--size", "192x192", cwd=tmp_path)
+    time.sleep(0.5)  # the first frame is being drawn
+    live.proc.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    code = live.proc.wait(timeout=30)
+    elapsed = time.monotonic() - sent
+    time.sleep(0.1)  # let the reader thread take the last stderr line
+    assert code == EXIT_INTERRUPTED and elapsed < 2.0, (code, elapsed, "".join(live.stderr))
+    said = "".join(live.stderr)
+    assert "stopped by SIGTERM while the GPU was still busy (" in said and "slow.glsl (Image): frame 0)" in said
+
+
+# ---- signals during the save of a GIF ---------------------------------------------------------------------------
+def wait_for_save(folder: Path, name: str, proc: subprocess.Popen) -> None:
+    """Wait until the writer's temporary file appears: Pillow is writing the GIF."""
+    deadline = time.monotonic() + 30
+    while not list(folder.glob(f".{name}.*")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the save never started"
+        time.sleep(0.005)
+
+
+def test_ctrl_c_during_a_gif_save_is_deferred_and_the_gif_keeps_every_frame(tmp_path):
+    (tmp_path / "count.glsl").write_text(COUNTER)
+    proc = start("record", "count.glsl", "-o", "g.gif", "--size", "64x36", "--frames", "400", "--fps", "25",
+                 cwd=tmp_path)
+    wait_for_save(tmp_path, "g.gif", proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert "saving 400 frames to g.gif, please wait (Ctrl-C again within 3 s to abort" in err, err
+    assert proc.returncode == 0, err
+    with Image.open(tmp_path / "g.gif") as gif:
+        assert gif.n_frames == 400
+
+
+def test_a_second_ctrl_c_during_the_save_aborts_and_says_the_frames_are_lost(tmp_path):
+    (tmp_path / "count.glsl").write_text(COUNTER)
+    proc = start("record", "count.glsl", "-o", "g.gif", "--size", "64x36", "--frames", "400", "--fps", "25",
+                 cwd=tmp_path)
+    wait_for_save(tmp_path, "g.gif", proc)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert "aborted during the save: g.gif was not written: the 400 frames recorded are lost" in err
+    assert not (tmp_path / "g.gif").exists()
+
+
+# ---- llvmpipe's loop limit --------------------------------------------------------------------------------------
+def count_iterations(ctx, loop: str) -> int:
+    code = ("void mainImage(out vec4 c, in vec2 p) { int n = 0; " + loop + " c = vec4(float(n & 255), "
+            "float((n >> 8) & 255), float((n >> 16) & 255), 255.0) / 255.0; }")
+    r, g, b = (int(v) for v in render(code, FrameState(size=(1, 1)), ctx=ctx)[0, 0, :3])
+    return r + 256 * g + 65536 * b
+
+
+def test_llvmpipe_stops_every_invocation_after_65535_loop_iterations(ctx):
+    if "llvmpipe" not in ctx.info["GL_RENDERER"]:
+        pytest.skip("the limit is llvmpipe's")
+    assert count_iterations(ctx, "for (int i = 0; i < 160000 + int(iTime); i++) n++;") == 65535
+    assert count_iterations(ctx, "for (int i = 0; i < 40000 + int(iTime); i++) n++;") == 40000
+    # a loop that only a far-away break would end: cut off too (so `for(;;){}` renders instead of hanging)
+    assert count_iterations(ctx, "for (;;) { n++; if (n >= 100000 + int(iTime)) break; }") in (65535, 65536)
+
+
+def test_loops_llvmpipe_cuts_short_get_a_warning_with_file_and_line(tmp_path):
+    (tmp_path / "loops.glsl").write_text(
+        "void mainImage(out vec4 c, in vec2 p) {\n"
+        "    float s = 0.0;\n"
+        "    for (int i = 0; i < 160000; i++) s += 1.0;\n"
+        "    for (;;) { s += 1.0; }\n"
+        "    while (true) { s += 1.0; if (s > 9.0) break; }\n"
+        "    for (int i = 0; i < 60000; i++) s += 1.0;\n"
+        "    while (true) s += 2.0;\n"
+        "    c = vec4(s);\n"
+        "}\n")
+    proc = cli("render", "loops.glsl", "-o", "l.png", "--size", "4x4", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    warnings = [line for line in proc.stderr.splitlines() if ": warning: " in line]
+    assert [w.split(": warning:")[0] for w in warnings] == ["loops.glsl:3", "loops.glsl:4", "loops.glsl:7"]
+    assert "160,000 times" in warnings[0] and "65,535" in warnings[0] and "site's GPU runs the full count" \
+        in warnings[0]
+    assert "no exit" in warnings[1] and "hangs" in warnings[1]
+
+
+# ---- odd files --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", [["render", "{}", "-o", "x.png"], ["record", "{}", "-o", "x.mp4"],
+                                     ["bench", "{}"], ["compare", "{}", "ok.png"], ["compare", "ok.png", "{}"]])
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero"])
+def test_a_fifo_or_a_link_to_dev_zero_is_one_line_exit_2_at_once(tmp_path, command, kind):
+    suffix = ".png" if command[0] == "compare" else ".glsl"
+    odd = tmp_path / f"odd{suffix}"
+    if kind == "fifo":
+        os.mkfifo(odd)
+    else:
+        odd.symlink_to("/dev/zero")
+    Image.new("RGB", (2, 2)).save(tmp_path / "ok.png")
+    began = time.monotonic()
+    proc = cli(*[odd.name if a == "{}" else a for a in command], cwd=tmp_path, timeout=20)
+    elapsed = time.monotonic() - began
+    line = one_line(proc.stderr)
+    assert proc.returncode == 2, proc.stderr
+    assert odd.name in line and ("named pipe" in line if kind == "fifo" else "is a device" in line)
+    assert elapsed < 3.0  # interpreter start-up included; reading itself returns at once
+
+
+@pytest.mark.parametrize("name", ["shadertoy.toml", "shader.json", "scene.toml"])
+def test_project_documents_and_textures_must_be_regular_files(tmp_path, name):
+    os.mkfifo(tmp_path / name)
+    proc = cli("render", name, "-o", "x.png", cwd=tmp_path, timeout=20)
+    assert proc.returncode == 2 and "named pipe" in one_line(proc.stderr)
+    (tmp_path / "tex.png").symlink_to("/dev/zero")
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "image.glsl").write_text("void mainImage(out vec4 c, in vec2 p) { c = texture(iChannel0, "
+                                               "p); }")
+    (tmp_path / "m" / "shadertoy.toml").write_text('[image]\nfile = "image.glsl"\n'
+                                                    'channel0 = { texture = "../tex.png" }\n')
+    proc = cli("render", "m", "-o", "x.png", cwd=tmp_path, timeout=20)
+    assert proc.returncode == 2 and "tex.png" in one_line(proc.stderr)  # the manifest counts it as missing
+    # the texture readers themselves refuse them too (a file replaced between the manifest's check and the load)
+    os.mkfifo(tmp_path / "fifo.png")
+    with pytest.raises(ProjectError, match="fifo.png: is a named pipe"):
+        read_image(tmp_path / "fifo.png", vflip=False)
+    with pytest.raises(ProjectError, match="tex.png: is a device"):
+        read_volume(tmp_path / "tex.png")
+
+
+def test_a_huge_file_is_refused_by_its_size_before_it_is_read(tmp_path):
+    big = tmp_path / "big.glsl"
+    with open(big, "wb") as f:
+        f.truncate(5 * 1024 * 1024)  # sparse: costs no disk
+    proc = cli("render", "big.glsl", "-o", "x.png", cwd=tmp_path, timeout=20)
+    assert proc.returncode == 2 and "too large for a shader (the limit is 4 MiB)" in one_line(proc.stderr)
+
+
+# ---- pathological compiles --------------------------------------------------------------------------------------
+def test_an_array_too_long_to_compile_is_refused_with_file_and_line(tmp_path):
+    n = 5000
+    (tmp_path / "arr.glsl").write_text(
+        f"// data\nconst float A[{n}] = float[{n}]({', '.join('1.0' for _ in range(n))});\n"
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(A[int(p.x)]); }\n")
+    began = time.monotonic()
+    proc = cli("render", "arr.glsl", "-o", "x.png", "--size", "4x4", cwd=tmp_path)
+    assert proc.returncode == 1, proc.stderr
+    assert "arr.glsl:2: error: an array of 5,000 elements: at most 4,096" in proc.stderr
+    assert time.monotonic() - began < 5.0  # Mesa itself would take about 10 s for this one
