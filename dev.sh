@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian/Ubuntu machine with Python 3.10+:
-#   ./dev.sh demo   install what is missing, then render the bundled default demo to demo.png
+#   ./dev.sh demo   install what is missing, then render the bundled default demo to demo.png (replacing it)
 #   ./dev.sh test   install what is missing (with the test tools), then run ruff, mypy and the test suite
 # System packages it installs when missing (apt-get, with sudo when not root):
 #   libegl1 libegl-mesa0 libgl1-mesa-dri (headless OpenGL through EGL on Mesa llvmpipe),
@@ -30,7 +30,9 @@ extra=""
 
 case "${1:-}" in
     demo)
-        .venv/bin/shadertoy-local render -o demo.png
+        # --force: an existing output is never replaced without it (README, "Existing outputs"), and this
+        # command is meant to be run again.
+        .venv/bin/shadertoy-local render -o demo.png --force
         ;;
     test)
         .venv/bin/ruff check shadertoy_local tests examples benchmarks scripts

@@ -26,10 +26,9 @@ from .errors import (
 from .frame import FrameState
 from .headless import render
 from .loaders import load_project
-from .multipass import ProjectRenderer
+from .multipass import ImageRenderer, ProjectRenderer
 from .project import Input, Pass, Project, Sampler
 from .record import RecordOptions, iter_frames, record
-from .renderer import ImageRenderer
 from .source import ShaderSource, assemble_image_pass
 
 __all__ = [

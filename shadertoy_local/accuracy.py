@@ -24,7 +24,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,6 +35,8 @@ from .probe import MarchProbe, probe_march
 
 if TYPE_CHECKING:
     import moderngl
+
+    from .build import BuildOptions
 
 # Short sweep keys and the values they take by name.
 SWEEP_KEYS = {
@@ -55,6 +57,7 @@ CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", 
            "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0"}
 EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_OMEGA": "1.0", "RM_STEP_SCALE": "0.5",
            "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
+OUTPUT_FILES = ("report.md", "results.csv", "results.json", "pareto.png")  # what write_outputs writes
 
 
 @dataclass(frozen=True)
@@ -153,17 +156,18 @@ def _is_scene(target: str) -> bool:
     return p.suffix.lower() in (".toml", ".json") and p.is_file() and is_scene_file(p)
 
 
-def check_marches(target: str) -> None:
+def check_marches(target: str, options: BuildOptions | None = None) -> None:
     """ProjectError unless a shader target marches with raymarch.glsl: the probe reads the library's debug
     outputs (RM_OUT_MARCH ...), which a shader without it does not have (scene files always do)."""
-    from .headless import as_project
+    from .build import load
     from .source import expand_includes
 
     if _is_scene(target):
         return
-    project = as_project(target)
+    project = load(target, options)
     parts = [p for p in (project.common, project.image.source) if p is not None]
-    text = "\n".join(expand_includes(p) for p in parts)
+    dirs = options.include_dirs if options else ()
+    text = "\n".join(expand_includes(p, dirs) for p in parts)
     if not re.search(r"^\s*#\s*define\s+RM_OUT_MARCH\b", text, re.M):
         raise ProjectError(f"{target}: does not march with the library's raymarch.glsl (no #include "
                            "<raymarch.glsl>), so there is no march to measure: accuracy takes a scene file or a "
@@ -180,10 +184,11 @@ def check_output_dir(out_dir: str | os.PathLike[str]) -> Path:
     return out
 
 
-def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context) -> Reference:
-    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx)
+def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context,
+                  options: BuildOptions | None = None) -> Reference:
+    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx, options=options)
     if not _is_scene(target):
-        angle = _pixel_angle(target, size, ctx, state)
+        angle = _pixel_angle(target, size, ctx, state, options)
         return Reference("self-reference", extreme.hit, np.where(extreme.hit, extreme.t, np.inf).astype(float),
                          extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle)
     from .scene import load_scene, scene_distance
@@ -209,18 +214,20 @@ def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: mo
                      ref.closest.reshape(shape2), extreme.color, 2.0 / (scene.camera.focal_length * h))
 
 
-def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, state: FrameState) -> float:
+def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, state: FrameState,
+                 options: BuildOptions | None = None) -> float:
     """RM_PIXEL_ANGLE as the shader computes it, read back through a one-pixel probe of its own defines."""
-    from .headless import as_project, render
+    from .build import load
+    from .headless import render
 
-    project = as_project(target)
+    project = load(target, options)
     image = project.image
     text = re.sub(r"\bvoid\s+mainImage\s*\(", "void shadertoyLocalProbedImage(", image.source.text, count=1)
     text += "\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(RM_PIXEL_ANGLE, 0.0, 0.0, 1.0); }\n"
     from .source import ShaderSource
 
     src = ShaderSource(text, image.source.path, image.source.base_dir)
-    value = render(src, FrameState(size=size, time=state.time), target="rgba32f", ctx=ctx)[0, 0, 0]
+    value = render(src, FrameState(size=size, time=state.time), target="rgba32f", ctx=ctx, options=options)[0, 0, 0]
     return float(value)
 
 
@@ -312,29 +319,33 @@ COLUMNS = ("config", "evals_per_pixel", "iterations_mean", "iterations_p95", "wa
 def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, str]] | None = None,
                  size: tuple[int, int] = (320, 180), time: float = 0.0, quality: QualityTarget | None = None,
                  timing_frames: int = 5, ctx: moderngl.Context | None = None, include_baseline: bool = True,
-                 progress: Any = None) -> AccuracyReport:
+                 progress: Any = None, options: BuildOptions | None = None) -> AccuracyReport:
+    """Sweep `configs` over `target` (see the module docstring); `options` (include dirs, defines under the
+    sweep's, GLSL version, time wrap) apply to every render and timing."""
     from .bench import bench
+    from .build import BuildOptions, load
     from .context import headless_context
-    from .headless import as_project
 
     gl = ctx or headless_context()
     quality = quality or QualityTarget()
     target = os.fspath(target)
     state = FrameState(size=size, time=time)
-    check_marches(target)
-    ref = reference_for(target, size, state, gl)
+    options = options or BuildOptions()
+    check_marches(target, options)
+    ref = reference_for(target, size, state, gl, options)
     configs = list(configs) if configs is not None else parse_sweep(DEFAULT_SWEEP)
     todo = [(config_label(c), c, False) for c in configs]
     if include_baseline:
         todo.insert(0, ("classic baseline", dict(CLASSIC), True))
     rows = []
-    project = as_project(target)
+    project = load(target, options)
     for i, (label, defines, is_baseline) in enumerate(todo):
         if progress:
             progress(i, len(todo), label)
-        probe = probe_march(target, size, defines=defines, state=state, ctx=gl)
+        probe = probe_march(target, size, defines=defines, state=state, ctx=gl, options=options)
         values = measure(probe, ref)
-        timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time, defines=defines)
+        timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time,
+                       options=options.with_defines(defines))
         values["gpu_ms"] = timing.gpu_ms.median
         values["host_ms"] = timing.host_ms.median
         values["error_score"] = error_score(values, quality)
@@ -369,24 +380,45 @@ def table(report: AccuracyReport) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str]) -> list[Path]:
+def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str], *, replace: bool = True) -> list[Path]:
+    """report.md, results.csv, results.json and pareto.png in out_dir, each written whole through a temporary
+    file; `replace=False` never replaces an existing one (encode.commit: the new file is kept beside it)."""
+    import io
+
+    from .encode import atomic_write, commit, part_file
     from .plot import PlotPoint, pareto_plot
 
     out = check_output_dir(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+
+    def write_text(name: str, text: str) -> None:
+        data = text.encode("utf-8")
+
+        def write(f: IO[bytes]) -> None:
+            f.write(data)
+
+        atomic_write(out / name, write, replace=replace)
+
     data = report.to_json()
-    (out / "results.json").write_text(json.dumps(data, indent=1, allow_nan=True) + "\n", encoding="utf-8")
-    with open(out / "results.csv", "w", newline="", encoding="utf-8") as f:
-        writer = csv.writer(f)
-        writer.writerow(COLUMNS)
-        for r in report.rows:
-            writer.writerow([r.config] + [r.values[c] for c in COLUMNS[1:]])
+    write_text("results.json", json.dumps(data, indent=1, allow_nan=True) + "\n")
+    rows = io.StringIO(newline="")
+    writer = csv.writer(rows)
+    writer.writerow(COLUMNS)
+    for r in report.rows:
+        writer.writerow([r.config] + [r.values[c] for c in COLUMNS[1:]])
+    write_text("results.csv", rows.getvalue())
     points = [PlotPoint(r.values["evals_per_pixel"], max(r.values["error_score"], 1e-3), r.config,
                         r.values["pareto"], r.values["meets_target"], r.baseline) for r in report.rows
               if math.isfinite(r.values["error_score"])]
-    pareto_plot(points, out / "pareto.png", title=f"{Path(report.target_path).name}: cost against error "
-                f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.renderer})",
-                xlabel="map() evaluations per pixel", ylabel="error score (1 = quality target)")
+    fd, tmp = part_file(out / "pareto.png")  # the plot is drawn into a part file, then committed as the others
+    os.close(fd)
+    try:
+        pareto_plot(points, tmp, title=f"{Path(report.target_path).name}: cost against error "
+                    f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.renderer})",
+                    xlabel="map() evaluations per pixel", ylabel="error score (1 = quality target)")
+        commit(tmp, out / "pareto.png", replace=replace)
+    finally:
+        tmp.unlink(missing_ok=True)
     best = report.cheapest_meeting()
     baseline = next((r for r in report.rows if r.baseline), None)
     lines = [f"# Accuracy: {report.target_path}", "",
@@ -402,5 +434,5 @@ def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str]) -> li
                   f"{baseline.values['gpu_ms'] / max(best.values['gpu_ms'], 1e-9):.2f}x the GPU ms ratio, "
                   f"{baseline.values['host_ms'] / max(best.values['host_ms'], 1e-9):.2f}x the host ms ratio.", ""]
     lines += ["![cost against error](pareto.png)", "", "```text", table(report), "```", ""]
-    (out / "report.md").write_text("\n".join(lines), encoding="utf-8")
-    return [out / n for n in ("report.md", "results.csv", "results.json", "pareto.png")]
+    write_text("report.md", "\n".join(lines))
+    return [out / n for n in OUTPUT_FILES]

@@ -41,6 +41,7 @@ from .frame import FrameState
 if TYPE_CHECKING:
     import moderngl
 
+    from .build import BuildOptions
     from .project import Project
     from .watchdog import Watchdog
 
@@ -96,6 +97,7 @@ class BenchResult:
     host_samples_ms: tuple[float, ...] = field(repr=False)
     nonfinite_pixels: int
     flat: bool
+    time_wrap: float | None = None  # iTime was uploaded modulo this period (--time-wrap), if set
 
     @property
     def gpu_ms(self) -> Stats:
@@ -123,15 +125,18 @@ class BenchResult:
             "gpu_ms_median": round(gpu.median, 6), "gpu_ms_p95": round(gpu.p95, 6), "gpu_ms_min": round(gpu.min, 6),
             "host_ms_median": round(host.median, 6), "host_ms_p95": round(host.p95, 6),
             "host_ms_min": round(host.min, 6),
-            "nonfinite_pixels": self.nonfinite_pixels, "flat": self.flat,
+            "nonfinite_pixels": self.nonfinite_pixels, "flat": self.flat, "time_wrap": self.time_wrap,
         }
 
 
 def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, size: tuple[int, int] = (1280, 720),
           frames: int = 120, warmup: int = 10, time: float = 0.0, defines: Mapping[str, str] | None = None,
           glsl_version: str = "auto", include_dirs: Sequence[Path] = (),
-          watchdog: Watchdog | None = None) -> BenchResult:
+          watchdog: Watchdog | None = None, options: BuildOptions | None = None) -> BenchResult:
     """Measure compile time and per-frame GPU and host time of a project (see the module docstring for how).
+
+    `options` (a BuildOptions: include dirs, defines, GLSL version, time wrap, media policy) replaces the
+    `defines`, `glsl_version` and `include_dirs` keywords; give one or the other.
 
     `watchdog` (entered; the CLI passes one with its --frame-timeout) waits for the GPU after each pass, so a
     frame over its limit or an unanswered signal ends the process with a message.
@@ -143,21 +148,24 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
         >>> r.host_ms.median >= r.host_ms.min > 0.0
         True
     """
-    from .context import choose_glsl_version
-    from .headless import as_project
-    from .multipass import ProjectRenderer
+    from .build import BuildOptions, build_renderer, load
+    from .errors import UsageError
 
     if not (isinstance(frames, int) and frames >= 1):
         raise ValueError(f"frames must be a whole number >= 1, got {frames!r}")
     if not (isinstance(warmup, int) and warmup >= 0):
         raise ValueError(f"warmup must be a whole number >= 0, got {warmup!r}")
     FrameState(size=size, time=time)  # validates size and time before any GL work
-    proj = as_project(project)
-    version = choose_glsl_version(ctx, glsl_version)
-    defines = dict(defines or {})
+    if options is None:
+        options = BuildOptions(glsl_version=glsl_version, include_dirs=tuple(include_dirs), defines=defines or {})
+    elif defines or glsl_version != "auto" or tuple(include_dirs):
+        raise UsageError("bench: give options= or defines/glsl_version/include_dirs, not both "
+                         "(put them in the BuildOptions)")
+    proj = load(project, options)
+    options = options.for_context(ctx)  # resolved here once, so the result names the version that compiled
 
     t0 = _time.perf_counter()
-    renderer = ProjectRenderer(ctx, proj, glsl_version=version, include_dirs=include_dirs, defines=defines)
+    renderer = build_renderer(ctx, proj, options)
     compile_ms = (_time.perf_counter() - t0) * 1e3
     if watchdog is not None:
         watchdog.attach(renderer)
@@ -191,11 +199,12 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
     info = ctx.info
     return BenchResult(
         project=str(proj.path) if proj.path else "(source text)", renderer=str(info["GL_RENDERER"]),
-        vendor=str(info["GL_VENDOR"]), version=str(info["GL_VERSION"]), glsl_version=version, size=size,
-        frames=frames, warmup=warmup, time=float(time), defines=tuple(defines.items()), passes=len(renderer.passes),
+        vendor=str(info["GL_VENDOR"]), version=str(info["GL_VERSION"]), glsl_version=options.glsl_version,
+        size=size, frames=frames, warmup=warmup, time=float(time), defines=tuple(options.defines.items()),
+        passes=len(renderer.passes),
         shader_disk_cache=shader_disk_cache(), compile_ms=compile_ms, first_frame_ms=first_frame_ms,
         gpu_samples_ms=tuple(gpu_ms), host_samples_ms=tuple(host_ms),
-        nonfinite_pixels=int((~finite).sum()), flat=flat)
+        nonfinite_pixels=int((~finite).sum()), flat=flat, time_wrap=options.time_wrap)
 
 
 def format_table(result: BenchResult) -> str:
@@ -212,7 +221,8 @@ def format_table(result: BenchResult) -> str:
         f"project   {r.project}" + (f"  {defines}" if defines else ""),
         f"renderer  {r.renderer} | {r.version} | GLSL {r.glsl_version}",
         f"size      {r.size[0]}x{r.size[1]}, {r.frames} frames after {r.warmup} warm-up, "
-        f"iTime {r.time:g} fixed, iFrame {r.warmup}..{r.warmup + r.frames - 1}",
+        f"iTime {r.time:g} fixed" + (f" (uploaded modulo {r.time_wrap:g})" if r.time_wrap else "")
+        + f", iFrame {r.warmup}..{r.warmup + r.frames - 1}",
         f"compile   {r.compile_ms:.1f} ms ({r.passes} pass{'es' * (r.passes != 1)}: assembly, compile, link, media; "
         f"disk shader cache {r.shader_disk_cache}); first frame {r.first_frame_ms:.1f} ms",
         *_stats_rows([("GPU ms", gpu, gpu_note), ("host ms", host, "draw + finish, wall clock")]),

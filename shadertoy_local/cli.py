@@ -19,8 +19,10 @@ from . import __version__
 from .errors import IncludeError, ProjectError, ShaderCompileError, ShadertoyLocalError
 
 if TYPE_CHECKING:
+    from .build import BuildOptions
     from .course.scenes_js import TemplateScene
     from .input import KeyTimeline, MouseTimeline
+    from .project import Project
     from .renderer import Target
 
 from .validate import FLOAT32_MAX, INT32_MAX  # what iFrame (int) and a float uniform (iTime, ...) can hold
@@ -200,15 +202,14 @@ def _define(text: str) -> tuple[str, str]:
         raise argparse.ArgumentTypeError(str(exc).removeprefix(f"-D {text.partition('=')[0].strip()}: ")) from None
 
 
-def _define_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("-D", dest="defines", type=_define, action="append", default=[], metavar="NAME[=VALUE]",
-                        help="#define NAME VALUE before the shader's code (repeatable), e.g. -D RM_DEBUG=RM_VIEW_STEPS")
+class _DefineAction(argparse.Action):
+    """-D NAME[=VALUE], repeatable, gathered into one {NAME: VALUE} dict (a later -D of a name wins): the shape
+    defines keep from here to the GL call."""
 
-
-def _time_wrap_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--time-wrap", type=_positive_float, metavar="SECONDS",
-                        help="upload iTime modulo SECONDS, computed in double precision: keeps long runs and late "
-                             "start times exact for animations that repeat with that period (e.g. 6.283185307179586)")
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        name, value = values
+        setattr(namespace, self.dest, {**(getattr(namespace, self.dest, None) or {}), name: value})
 
 
 def _frame_timeout(text: str) -> float:
@@ -226,12 +227,51 @@ def _frame_timeout_option(parser: argparse.ArgumentParser) -> None:
                              f"than SECONDS (default {DEFAULT_FRAME_TIMEOUT_S:g}; 0: no limit)")
 
 
-def _media_options(parser: argparse.ArgumentParser) -> None:
+def add_build_options(parser: argparse.ArgumentParser, *, time_wrap: bool = True, frame_timeout: bool = True) -> None:
+    """The flags that say how a project is built (-I, --glsl-version, -D, --time-wrap, --assets, --missing-media)
+    and --frame-timeout: declared here once for every command that builds a renderer; build_options() reads them.
+
+    `time_wrap=False` for commands without iTime (sound); `frame_timeout=False` for those without a watchdog."""
+    parser.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
+                        help="search DIR for #include <...> (before the bundled library); repeatable")
+    parser.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
+                        help="auto: 300 es where the context supports it (as WebGL2), else 330")
+    parser.add_argument("-D", dest="defines", type=_define, action=_DefineAction, default={}, metavar="NAME[=VALUE]",
+                        help="#define NAME VALUE before the shader's code (repeatable), e.g. -D RM_DEBUG=RM_VIEW_STEPS")
+    if time_wrap:
+        parser.add_argument("--time-wrap", type=_positive_float, metavar="SECONDS",
+                            help="upload iTime modulo SECONDS, computed in double precision: keeps long runs and "
+                                 "late start times exact for animations that repeat with that period "
+                                 "(e.g. 6.283185307179586)")
     parser.add_argument("--assets", type=_folder("assets"), metavar="DIR",
                         help="where a Shadertoy JSON's media (/media/a/..., /presets/...) are looked up "
                              "(default: the JSON file's folder)")
     parser.add_argument("--missing-media", choices=("error", "black"), default="error",
                         help="black: render missing media as black with a warning instead of failing")
+    if frame_timeout:
+        _frame_timeout_option(parser)
+
+
+def build_options(args: argparse.Namespace) -> BuildOptions:
+    """The BuildOptions the flags of add_build_options() give."""
+    from .build import BuildOptions
+
+    return BuildOptions(glsl_version=args.glsl_version, include_dirs=tuple(args.include_dirs), defines=args.defines,
+                        time_wrap=getattr(args, "time_wrap", None), missing_media=args.missing_media,
+                        assets=args.assets)
+
+
+def _force_option(parser: argparse.ArgumentParser, what: str = "an existing output") -> None:
+    parser.add_argument("--force", action="store_true", help=f"replace {what} (without it, nothing is replaced)")
+
+
+def refuse_existing(paths: Sequence[Path], force: bool) -> None:
+    """The output rule: an existing file is never replaced without --force. Checked before any work; the final
+    write then replaces only with --force (encode.commit), so a file that appears meanwhile is kept too."""
+    existing = [p for p in paths if p.exists() or p.is_symlink()]
+    if existing and not force:
+        shown = str(existing[0]) + (f" and {len(existing) - 1} more" if len(existing) > 1 else "")
+        raise ShadertoyLocalError(f"{shown} already exists: pass --force to replace it, or choose another name")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -256,29 +296,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="iMouse as the shader sees it (default 0,0,0,0)")
     r.add_argument("--date", type=parse_date, metavar="DATE",
                    help="iDate: ISO date-time or Y,M,D,S (month 0-11); default: now, as on the site")
-    _define_option(r)
-    _time_wrap_option(r)
-    r.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
-                   help="search DIR for #include <...> (before the bundled library); repeatable")
-    r.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
-                   help="auto: 300 es where the context supports it (as WebGL2), else 330")
     r.add_argument("--keys", type=_keys, metavar="TIMELINE",
                    help="scripted keyboard for the keyboard channel: KEY@FRAME or KEY@FIRST-LAST, comma-separated "
                         "(e.g. A@2-5,SPACE@3)")
-    _media_options(r)
-    _frame_timeout_option(r)
+    _force_option(r)
+    add_build_options(r)
     r.set_defaults(func=_cmd_render)
 
+    from .renderer import SAMPLE_RATE
+
     s = sub.add_parser("sound", help="render a project's Sound pass (mainSound) to a WAV file",
-                       description="Render mainSound offline at 44100 Hz, stereo, into a 16-bit WAV file.")
+                       description=f"Render mainSound offline at {SAMPLE_RATE} Hz, stereo, into a 16-bit WAV file.")
     s.add_argument("shader", metavar="PROJECT",
                    help="a .glsl file with mainSound (the Sound pass), a Shadertoy .json or a manifest")
     s.add_argument("-o", "--output", required=True, metavar="OUT.wav")
     s.add_argument("--duration", type=_positive_float, default=180.0, metavar="S",
                    help="seconds of sound (default 180, as the site)")
-    s.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
-    s.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
-    _media_options(s)
+    _force_option(s)
+    add_build_options(s, time_wrap=False, frame_timeout=False)
     s.set_defaults(func=_cmd_sound)
 
     from .window import CONTROLS
@@ -291,11 +326,6 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--size", type=parse_size, default=(960, 540), metavar="WxH", help="window size (default 960x540)")
     w.add_argument("--fps", type=_positive_float, metavar="N", help="cap the frame rate at N frames per second")
     w.add_argument("--no-vsync", dest="vsync", action="store_false", help="do not wait for the display's refresh")
-    _define_option(w)
-    _time_wrap_option(w)
-    w.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
-                   help="search DIR for #include <...> (before the bundled library); repeatable")
-    w.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
     w.add_argument("--screenshot-dir", type=_screenshot_dir, default=Path("."), metavar="DIR",
                    help="where Ctrl+S writes <shader>_<frame>.png (default: the current folder)")
     w.add_argument("--reset-on-reload", action="store_true", help="set iTime and iFrame to 0 after each reload")
@@ -307,8 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "bytes of the first N pixels of the bottom row (for tests and debugging)")
     w.add_argument("--poll", action="store_true", help="watch files by polling instead of native events")
     w.add_argument("--quit-after", type=_frame, default=0, metavar="N", help="quit after drawing N frames")
-    _media_options(w)
-    _frame_timeout_option(w)
+    add_build_options(w)
     w.set_defaults(func=_cmd_run)
 
     rec = sub.add_parser("record", help="record a project to a video, GIF, WebP, APNG, PNG sequence or raw RGB",
@@ -338,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--pix-fmt", help="FFmpeg pixel format (default yuv420p)")
     rec.add_argument("--lossless", action="store_true",
                      help="lossless video (.mp4/.mov: libx264rgb crf 0; .mkv: ffv1; .webm: VP9 lossless)")
-    rec.add_argument("--force", action="store_true", help="overwrite an existing output")
+    _force_option(rec)
     rec.add_argument("--raw", action="store_true", help="with -o -: raw rgb24 frames on stdout")
     rec.add_argument("--events", action="store_true", help="JSON lines on stdout instead of a progress bar")
     rec.add_argument("--mouse", type=_mouse_timeline, metavar="SCRIPT",
@@ -346,18 +375,13 @@ def build_parser() -> argparse.ArgumentParser:
                           "the first warm-up frame)")
     rec.add_argument("--keys", type=_keys, metavar="TIMELINE", help="scripted keyboard: KEY@FRAME or KEY@A-B, ...")
     rec.add_argument("--date", type=parse_date, metavar="DATE", help="iDate (default: now, fixed for the recording)")
-    _define_option(rec)
-    _time_wrap_option(rec)
-    rec.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR")
-    rec.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
-    _media_options(rec)
-    _frame_timeout_option(rec)
+    add_build_options(rec)
     rec.set_defaults(func=_cmd_record)
 
     cat = sub.add_parser("concat", help="join video parts recorded with --frame-range into one file (no re-encode)")
     cat.add_argument("parts", nargs="+", metavar="PART", help="the parts, in order")
     cat.add_argument("-o", "--output", required=True, metavar="OUT")
-    cat.add_argument("--force", action="store_true", help="overwrite an existing output")
+    _force_option(cat)
     cat.set_defaults(func=_cmd_concat)
 
     cmp = sub.add_parser("compare", help="compare two images with a tolerance (exit 0 within it, 1 beyond it)",
@@ -373,6 +397,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="largest share of pixels beyond the tolerance, 0 to 1 (default 0.001 = 0.1%%)")
     cmp.add_argument("--min-psnr", type=_finite_float, metavar="DB", help="smallest PSNR in dB")
     cmp.add_argument("--ignore-alpha", action="store_true", help="compare RGB only")
+    _force_option(cmp, "an existing --diff image")
     cmp.set_defaults(func=_cmd_compare)
 
     sc = sub.add_parser("scene", help="scene files: compile one to GLSL, or import the course's scene list",
@@ -383,14 +408,13 @@ def build_parser() -> argparse.ArgumentParser:
     comp = scene_sub.add_parser("compile", help="write the GLSL a scene file compiles to (readable, editable)")
     comp.add_argument("scene", metavar="SCENE", help="a scene file (.toml or .json)")
     comp.add_argument("-o", "--output", metavar="OUT.glsl", help="where to write it (default: standard output)")
-    comp.add_argument("--force", action="store_true", help="overwrite an existing output")
+    _force_option(comp)
     comp.set_defaults(func=_cmd_scene_compile)
     imp = scene_sub.add_parser("import-course", help="convert the course template's scenes (a template checkout's "
                                                      "src/scenes.js, or course-scenes.json) into one scene file each")
     imp.add_argument("json", metavar="TEMPLATE_DIR|COURSE.json")
     imp.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the scene files")
-    imp.add_argument("--force", action="store_true", help="overwrite existing scene files (without it nothing is "
-                                                          "written when any exists)")
+    _force_option(imp, "existing scene files (without it nothing is written when any exists)")
     imp.set_defaults(func=_cmd_scene_import)
 
     co = sub.add_parser("course", help="run the ray-marching course's WGSL template (a checkout or a student's "
@@ -420,6 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     course_args(cr, 768, 0.0, "the first, as main.js shows it")
     cr.add_argument("-o", "--output", metavar="OUT.png|DIR", default=".",
                     help="a PNG for one scene, or a folder for <scene>.png files (default: the current folder)")
+    _force_option(cr, "existing PNG files")
     cr.set_defaults(func=_cmd_course_render)
     cc = course_sub.add_parser("compare", help="render every scene with the template's WGSL and as this tool's "
                                                "compiled scene; PSNR per scene, side-by-side images")
@@ -427,6 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     cc.add_argument("-o", "--output", metavar="DIR", default="course-compare",
                     help="folder for <scene>.png (template | ours | difference) and summary.json "
                          "(default: course-compare)")
+    _force_option(cc, "an existing summary.json and scene images")
     cc.set_defaults(func=_cmd_course_compare)
     cw = course_sub.add_parser("run", help="a window that renders a scene with the template's WGSL and reloads "
                                            "its .wgsl files and src/scenes.js on every save")
@@ -456,12 +482,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--time", type=_finite_float, default=0.0, metavar="T",
                    help="iTime of every frame in seconds (default 0)")
     b.add_argument("--json", action="store_true", help="print one JSON object on stdout instead of the table")
-    _define_option(b)
-    b.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
-                   help="search DIR for #include <...> (before the bundled library); repeatable")
-    b.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto")
-    _media_options(b)
-    _frame_timeout_option(b)
+    add_build_options(b)
     b.set_defaults(func=_cmd_bench)
 
     acc = sub.add_parser("accuracy", help="sweep the marcher's settings: cost against error, with the Pareto front",
@@ -482,6 +503,8 @@ def build_parser() -> argparse.ArgumentParser:
     acc.add_argument("--frames", type=_bench_count, default=5, metavar="N", help="timed frames per configuration")
     acc.add_argument("--no-baseline", action="store_true", help="leave out the classic baseline")
     acc.add_argument("-o", "--output", metavar="DIR", help="folder for report.md, results.csv/json, pareto.png")
+    _force_option(acc, "an existing report.md, results.csv, results.json or pareto.png")
+    add_build_options(acc, frame_timeout=False)
     acc.set_defaults(func=_cmd_accuracy)
 
     i = sub.add_parser("info", help="describe the headless OpenGL context")
@@ -503,8 +526,7 @@ def _cmd_scene_compile(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if out.suffix.lower() not in (".glsl", ".frag"):
         raise ShadertoyLocalError(f"{out}: the compiled shader needs a .glsl name")
-    if out.exists() and not args.force:
-        raise ShadertoyLocalError(f"{out} exists: add --force to overwrite it")
+    refuse_existing([out], args.force)
     if not out.parent.is_dir():
         raise ShadertoyLocalError(f"{out}: folder {out.parent} does not exist")
     data = glsl.encode("utf-8")
@@ -512,7 +534,7 @@ def _cmd_scene_compile(args: argparse.Namespace) -> int:
     def write(f: IO[bytes]) -> None:
         f.write(data)
 
-    atomic_write(out, write)
+    atomic_write(out, write, replace=args.force)
     print(f"wrote {out} ({len(glsl.splitlines())} lines)")
     return EXIT_OK
 
@@ -547,10 +569,11 @@ def _course_scenes(args: argparse.Namespace, default_all: bool) -> list[Template
 
 
 def _cmd_course_render(args: argparse.Namespace) -> int:
-    from PIL import Image
+    import functools
 
     from .course.convert import slug
     from .course.gpu import TemplateRenderer
+    from .encode import atomic_write, save_png
 
     scenes = _course_scenes(args, default_all=False)
     out = Path(args.output)
@@ -558,28 +581,30 @@ def _cmd_course_render(args: argparse.Namespace) -> int:
     if single_file and len(scenes) > 1:
         raise ShadertoyLocalError(f"{out}: {len(scenes)} scenes need a folder for -o, not a PNG file")
     folder = out.parent if single_file else out
-    if not folder.is_dir():
-        if folder.exists() or single_file:
-            raise ShadertoyLocalError(f"{folder}: no such folder (create it, or give another -o)")
-        folder.mkdir(parents=True)
+    if folder.exists() and not folder.is_dir() or not folder.exists() and single_file:
+        raise ShadertoyLocalError(f"{folder}: no such folder (create it, or give another -o)")
+    targets = [out] if single_file else [folder / f"{slug(scene.name)}.png" for scene in scenes]
+    refuse_existing(targets, args.force)
+    folder.mkdir(parents=True, exist_ok=True)
     renderer = TemplateRenderer(args.template)
     print(f"wgpu adapter: {renderer.adapter_name}", file=sys.stderr)
-    for scene in scenes:
-        target = out if single_file else folder / f"{slug(scene.name)}.png"
-        Image.fromarray(renderer.render(scene, args.size, args.time)).save(target)
+    for scene, target in zip(scenes, targets, strict=True):
+        rgb = renderer.render(scene, args.size, args.time)
+        atomic_write(target, functools.partial(save_png, rgba=rgb), replace=args.force)
         print(f"wrote {target} ({scene.name}, {args.size}x{args.size}, time {args.time:g})")
     return EXIT_OK
 
 
 def _cmd_course_compare(args: argparse.Namespace) -> int:
     from .context import describe, headless_context
-    from .course.compare import compare_scenes, table, write_report
+    from .course.compare import compare_scenes, report_files, table, write_report
     from .course.gpu import TemplateRenderer
 
     scenes = _course_scenes(args, default_all=True)
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise ShadertoyLocalError(f"{out}: not a folder")
+    refuse_existing(report_files(scenes, out), args.force)
     renderer = TemplateRenderer(args.template)
     ctx = headless_context()
     gl = describe(ctx).renderer
@@ -589,7 +614,7 @@ def _cmd_course_compare(args: argparse.Namespace) -> int:
                              progress=lambda r: print(f"  {r.name}: {r.psnr:.1f} dB", file=sys.stderr))
     summary = write_report(results, out, {"template": str(Path(args.template).resolve()), "size": args.size,
                                           "time": args.time, "template_adapter": renderer.adapter_name,
-                                          "our_renderer": gl})
+                                          "our_renderer": gl}, replace=args.force)
     print(table(results))
     print(f"side-by-side images (template | ours | difference) and {summary.name} in {out}")
     return EXIT_OK if all(r.passed for r in results) else EXIT_COMPILE
@@ -615,79 +640,85 @@ def _cmd_scene_import(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _load(args: argparse.Namespace, options: BuildOptions) -> Project:
+    """The command's PROJECT (default: the bundled demo), loaded with the options' media policy; warnings shown."""
+    from .build import load
+    from .headless import default_demo_path
+
+    project = load(Path(args.shader or default_demo_path()), options)
+    for warning in project.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    return project
+
+
 def _cmd_render(args: argparse.Namespace) -> int:
-    from .context import choose_glsl_version, headless_context
-    from .encode import ARRAY_SUFFIXES, IMAGE_SUFFIXES, check_output_path, write_npy, write_png
+    import numpy as np
+
+    from .context import headless_context
+    from .encode import ARRAY_SUFFIXES, IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
     from .frame import idate_now
-    from .headless import default_demo_path, run_to_frame
-    from .loaders import load_project
-    from .multipass import ProjectRenderer
+    from .headless import render_frame
     from .watchdog import Watchdog
 
     out = check_output_path(args.output, IMAGE_SUFFIXES + ARRAY_SUFFIXES)
-    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
-                           missing_media=args.missing_media)
-    for warning in project.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
+    options = build_options(args)
+    project = _load(args, options)
+    refuse_existing([out], args.force)  # after the input's errors, before the rendering
     ctx = headless_context()
+    target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
     with Watchdog("shadertoy-local render", frame_timeout=args.frame_timeout) as dog:
-        renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                                   include_dirs=args.include_dirs, defines=dict(args.defines),
-                                   time_wrap=args.time_wrap)
-        dog.attach(renderer)
-        target: Target = "rgba32f" if out.suffix.lower() in ARRAY_SUFFIXES else "rgba8"
-        state = run_to_frame(renderer, frame=args.frame, size=args.size, fps=args.fps, time=args.time,
-                             mouse=args.mouse, date=args.date or idate_now(), keys=args.keys, target=target)
-        image = renderer.read(state.size, target)
-    (write_npy if target == "rgba32f" else write_png)(out, image)
+        image, state = render_frame(ctx, project, options, frame=args.frame, size=args.size, fps=args.fps,
+                                    time=args.time, mouse=args.mouse, date=args.date or idate_now(), keys=args.keys,
+                                    target=target, watchdog=dog)
+    if target == "rgba32f":
+        atomic_write(out, lambda f: np.save(f, image.astype(np.float32)), replace=args.force)
+    else:
+        atomic_write(out, lambda f: save_png(f, image), replace=args.force)
     print(f"wrote {out} ({state.size[0]}x{state.size[1]}, iTime {state.time:g}, iFrame {state.frame})")
     return EXIT_OK
 
 
 def _cmd_sound(args: argparse.Namespace) -> int:
-    from .context import choose_glsl_version, headless_context
-    from .loaders import load_project
+    from .build import load
+    from .context import headless_context
+    from .renderer import SAMPLE_RATE
     from .sound import check_wav_path, sample_count, sound_blocks, sound_file_project, write_wav
 
     count = sample_count(args.duration)  # a length no WAV holds is refused before any work
+    options = build_options(args)
     path = Path(args.shader)
     project = (sound_file_project(path) if path.suffix.lower() == ".glsl"  # a lone .glsl file is the Sound pass
-               else load_project(path, assets=args.assets, missing_media=args.missing_media))
+               else load(path, options))
     out = check_wav_path(args.output)  # before the work, not after it
+    refuse_existing([out], args.force)
     ctx = headless_context()
     # Block by block into the file: memory stays one block whatever the duration.
-    write_wav(out, sound_blocks(ctx, project, duration=args.duration,
-                                glsl_version=choose_glsl_version(ctx, args.glsl_version),
-                                include_dirs=args.include_dirs))
-    print(f"wrote {out} ({count} samples, {args.duration:g} s at 44100 Hz, stereo)")
+    write_wav(out, sound_blocks(ctx, project, duration=args.duration, options=options), replace=args.force)
+    print(f"wrote {out} ({count} samples, {args.duration:g} s at {SAMPLE_RATE} Hz, stereo)")
     return EXIT_OK
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from .build import load
     from .headless import default_demo_path
-    from .loaders import load_project
     from .window import LiveWindow, RunOptions
 
     shader = Path(args.shader or default_demo_path())
+    build = build_options(args)
     # A missing or unusable project is a usage error now; later breakage (even compile errors) is live-reloaded.
-    load_project(shader, assets=args.assets, missing_media=args.missing_media)
-    options = RunOptions(shader=shader, size=args.size, vsync=args.vsync, fps=args.fps,
-                         include_dirs=tuple(args.include_dirs), glsl_version=args.glsl_version,
+    load(shader, build)
+    options = RunOptions(shader=shader, size=args.size, vsync=args.vsync, fps=args.fps, build=build,
                          screenshot_dir=args.screenshot_dir, events=args.events,
                          reset_on_reload=args.reset_on_reload, trace_pixels=args.trace_pixels,
-                         force_polling=args.poll, quit_after=args.quit_after, assets=args.assets,
-                         missing_media=args.missing_media, defines=tuple(args.defines), time_wrap=args.time_wrap,
-                         frame_timeout=args.frame_timeout)
+                         force_polling=args.poll, quit_after=args.quit_after, frame_timeout=args.frame_timeout)
     return LiveWindow(options).run()
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
     import json
 
-    from .context import choose_glsl_version, headless_context
+    from .context import headless_context
     from .frame import idate_now
-    from .headless import default_demo_path
-    from .loaders import load_project
     from .record import RecordOptions, progress_bar, record
     from .video import animated_rate_note, check_destination, check_format
     from .watchdog import Watchdog
@@ -704,19 +735,15 @@ def _cmd_record(args: argparse.Namespace) -> int:
                             lossless=args.lossless, force=args.force)
     for note in check_destination(args.output, force=args.force, indices=options.recorded):  # before any work
         print(f"note: {note}", file=sys.stderr)
-    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
-                           missing_media=args.missing_media)
-    for warning in project.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
+    build = build_options(args)
+    project = _load(args, build)
     ctx = headless_context()
     quiet = args.events or args.output == "-" or not sys.stderr.isatty()
     if args.events:
         print(json.dumps({"event": "start", "file": args.output, "frames": len(options.recorded),
                           "fps": args.fps, "width": args.size[0], "height": args.size[1]}), flush=True)
     with Watchdog("shadertoy-local record", frame_timeout=args.frame_timeout) as dog:
-        result = record(ctx, project, args.output, options,
-                        glsl_version=choose_glsl_version(ctx, args.glsl_version), include_dirs=tuple(args.include_dirs),
-                        defines=dict(args.defines), time_wrap=args.time_wrap,
+        result = record(ctx, project, args.output, options, build=build,
                         progress=None if quiet else progress_bar(), watchdog=dog)
     seconds = result.frames / args.fps
     if args.events:
@@ -761,7 +788,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     import numpy as np
 
     from .comparison import compare, diff_image, load_image
-    from .encode import IMAGE_SUFFIXES, check_output_path, write_png
+    from .encode import IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
 
     diff_path = check_output_path(args.diff, IMAGE_SUFFIXES) if args.diff else None
     if diff_path is not None:
@@ -769,19 +796,21 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             if Path(name).exists() and diff_path.exists() and Path(name).samefile(diff_path):
                 raise ShadertoyLocalError(f"--diff {args.diff} is the input image {name}: writing the diff there "
                                           "would destroy it; give another --diff path")
+        refuse_existing([diff_path], args.force)
     a, b = load_image(args.expected), load_image(args.actual)
     result = compare(a, b, tolerance=args.tolerance, max_fraction=args.max_fraction, min_psnr=args.min_psnr,
                      ignore_alpha=args.ignore_alpha)
     if diff_path is not None:
         heat = diff_image(a, b, args.tolerance, ignore_alpha=args.ignore_alpha)
         rgba = np.concatenate([heat, np.full((*heat.shape[:2], 1), 255, np.uint8)], axis=-1)
-        write_png(diff_path, rgba)
+        atomic_write(diff_path, lambda f: save_png(f, rgba), replace=args.force)
     print(f"{'match' if result.passed else 'differ'}: {result.summary()}")
     return EXIT_OK if result.passed else EXIT_COMPILE
 
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
     from .accuracy import (
+        OUTPUT_FILES,
         QualityTarget,
         check_marches,
         check_output_dir,
@@ -790,22 +819,24 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
         table,
         write_outputs,
     )
-    from .loaders import load_project
+    from .build import load
 
     target = Path(args.target)
     quality = QualityTarget.parse(args.quality)
     configs = parse_sweep(args.sweep) if args.sweep else None
     if args.output:
-        check_output_dir(args.output)  # a file in the way would fail only after the whole sweep
-    load_project(target)  # a missing or unusable target is a usage error before any rendering
-    check_marches(str(target))
+        out = check_output_dir(args.output)  # a file in the way would fail only after the whole sweep
+        refuse_existing([out / name for name in OUTPUT_FILES], args.force)
+    options = build_options(args)
+    load(target, options)  # a missing or unusable target is a usage error before any rendering
+    check_marches(str(target), options)
 
     def progress(i: int, n: int, label: str) -> None:
         print(f"[{i + 1}/{n}] {label}", file=sys.stderr, flush=True)
 
     report = run_accuracy(target, configs=configs, size=args.size, time=args.time, quality=quality,
                           timing_frames=args.frames, include_baseline=not args.no_baseline,
-                          progress=None if not sys.stderr.isatty() else progress)
+                          progress=None if not sys.stderr.isatty() else progress, options=options)
     print(f"{report.target_path}: reference {report.reference}, {report.renderer}, "
           f"{report.size[0]}x{report.size[1]}, iTime {report.time:g}")
     print(table(report))
@@ -813,7 +844,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     print(f"cheapest configuration that meets the target: {best.config}" if best
           else "no configuration meets the quality target")
     if args.output:
-        for path in write_outputs(report, args.output):
+        for path in write_outputs(report, args.output, replace=args.force):
             print(f"wrote {path}")
     return EXIT_OK
 
@@ -829,18 +860,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     from .bench import bench, format_table
     from .context import headless_context
-    from .headless import default_demo_path
-    from .loaders import load_project
     from .watchdog import Watchdog
 
-    project = load_project(Path(args.shader or default_demo_path()), assets=args.assets,
-                           missing_media=args.missing_media)
-    for warning in project.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
+    options = build_options(args)
+    project = _load(args, options)
     with Watchdog("shadertoy-local bench", frame_timeout=args.frame_timeout) as dog:
         result = bench(headless_context(), project, size=args.size, frames=args.frames, warmup=args.warmup,
-                       time=args.time, defines=dict(args.defines), glsl_version=args.glsl_version,
-                       include_dirs=args.include_dirs, watchdog=dog)
+                       time=args.time, options=options, watchdog=dog)
     print(json.dumps(result.to_json()) if args.json else format_table(result))
     if result.nonfinite_pixels:
         print(f"warning: the image has {result.nonfinite_pixels} non-finite pixels (NaN or Inf)", file=sys.stderr)

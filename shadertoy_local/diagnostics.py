@@ -17,6 +17,9 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+# Diagnostic is defined in errors.py (the errors carry it) and re-exported here, where diagnostics are made.
+from .errors import Diagnostic
+
 if TYPE_CHECKING:
     from .source import LineMap
 
@@ -30,37 +33,6 @@ _ANGLE = re.compile(r"^\s*(?P<sev>ERROR|WARNING|INFO)\s*:\s*(?P<string>\d+):(?P<
 # moderngl wraps the driver log in a banner; these lines are moderngl's, not the driver's.
 _BANNER = re.compile(r"^(GLSL Compiler failed|GLSL Linker failed|vertex_shader|fragment_shader|"
                      r"geometry_shader|=+)\s*$")
-
-
-@dataclass(frozen=True)
-class Diagnostic:
-    """One compiler message; `path`/`line` are None when the driver gave no location we could map."""
-
-    severity: str
-    message: str
-    path: str | None = None
-    line: int | None = None
-    column: int | None = None
-    source_line: str | None = None
-
-    def location(self) -> str:
-        """`path:line:col` (the parts that are known), the form editors and terminals make clickable."""
-        parts = [p for p in (self.path, self.line, self.column) if p is not None]
-        return ":".join(str(p) for p in parts)
-
-    def format(self, *, with_source: bool = True) -> str:
-        """`path:line:col: error: message`, then the source line and a caret under the column."""
-        where = self.location()
-        head = f"{where}: {self.severity}: {self.message}" if where else f"{self.severity}: {self.message}"
-        if not with_source or self.source_line is None:
-            return head
-        src = self.source_line.rstrip("\n")
-        out = [head, "    " + src]
-        if self.column is not None and 1 <= self.column <= len(src) + 1:
-            # Keep tabs so the caret lines up with the source line in any terminal.
-            pad = "".join(ch if ch == "\t" else " " for ch in src[: self.column - 1])
-            out.append("    " + pad + "^")
-        return "\n".join(out)
 
 
 @dataclass(frozen=True)

@@ -14,15 +14,46 @@ The tree::
         └── UsageTypeError         a Python API argument of the wrong type, named (also a TypeError)
 
 The CLI maps ShaderCompileError and IncludeError to exit code 1, everything else to 2.
+
+Diagnostic (one message at a file, line and column) is defined here, beside the errors that carry it, so this
+module imports no other module of the package and every other module may import it.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from .diagnostics import Diagnostic
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One compiler message; `path`/`line` are None when the driver gave no location we could map."""
+
+    severity: str
+    message: str
+    path: str | None = None
+    line: int | None = None
+    column: int | None = None
+    source_line: str | None = None
+
+    def location(self) -> str:
+        """`path:line:col` (the parts that are known), the form editors and terminals make clickable."""
+        parts = [p for p in (self.path, self.line, self.column) if p is not None]
+        return ":".join(str(p) for p in parts)
+
+    def format(self, *, with_source: bool = True) -> str:
+        """`path:line:col: error: message`, then the source line and a caret under the column."""
+        where = self.location()
+        head = f"{where}: {self.severity}: {self.message}" if where else f"{self.severity}: {self.message}"
+        if not with_source or self.source_line is None:
+            return head
+        src = self.source_line.rstrip("\n")
+        out = [head, "    " + src]
+        if self.column is not None and 1 <= self.column <= len(src) + 1:
+            # Keep tabs so the caret lines up with the source line in any terminal.
+            pad = "".join(ch if ch == "\t" else " " for ch in src[: self.column - 1])
+            out.append("    " + pad + "^")
+        return "\n".join(out)
 
 
 class ShadertoyLocalError(Exception):

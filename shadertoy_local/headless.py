@@ -10,17 +10,20 @@ from typing import TYPE_CHECKING, get_args
 import numpy as np
 
 from . import validate
-from .context import choose_glsl_version, headless_context
-from .errors import UsageError, UsageTypeError
+from .build import BuildOptions, build_renderer, load
+from .context import headless_context
+from .errors import UsageError
 from .frame import FrameState, Vec4
 from .input import KeyTimeline
 from .multipass import ProjectRenderer
-from .project import Pass, Project
+from .project import Project
 from .renderer import Target
 from .source import ShaderSource, bundled_shader_dir
 
 if TYPE_CHECKING:
     import moderngl
+
+    from .watchdog import Watchdog
 
 
 def default_demo_path() -> str:
@@ -31,20 +34,8 @@ def default_demo_path() -> str:
 def as_project(shader: str | os.PathLike[str] | ShaderSource | Project, *, assets: Path | None = None,
                missing_media: str = "error") -> Project:
     """A project from a project, a ShaderSource, GLSL code (text with a newline or a brace) or a path of any
-    form the loaders accept (.glsl, Shadertoy .json, shadertoy.toml, a folder holding one)."""
-    if isinstance(shader, Project):
-        return shader
-    if isinstance(shader, ShaderSource):
-        return Project((Pass.image(shader),))
-    if not isinstance(shader, (str, os.PathLike)):
-        raise UsageTypeError(f"shader must be GLSL code, a path, a ShaderSource or a Project, got "
-                             f"{type(shader).__name__} {shader!r:.60}")
-    text = os.fspath(shader)
-    if "\n" in text or "{" in text:
-        return Project((Pass.image(ShaderSource(text)),))
-    from .loaders import load_project
-
-    return load_project(Path(text), assets=assets, missing_media=missing_media)
+    form the loaders accept (.glsl, Shadertoy .json, shadertoy.toml, a folder holding one): build.load."""
+    return load(shader, BuildOptions(assets=assets, missing_media=missing_media))
 
 
 def needs_history(project: Project) -> bool:
@@ -72,6 +63,26 @@ def run_to_frame(renderer: ProjectRenderer, *, frame: int, size: tuple[int, int]
     return state
 
 
+def render_frame(ctx: moderngl.Context, project: Project, options: BuildOptions | None = None, *,
+                 frame: int, size: tuple[int, int], fps: float = 60.0, time: float | None = None,
+                 mouse: Vec4 = (0.0, 0.0, 0.0, 0.0), date: Vec4 = (0.0, 0.0, 0.0, 0.0),
+                 keys: KeyTimeline | None = None, target: Target = "rgba8",
+                 watchdog: Watchdog | None = None) -> tuple[np.ndarray, FrameState]:
+    """Build the renderer, run frames up to `frame` (run_to_frame) and read the image back; returns the image
+    ((h, w, 4), row 0 on top) and the last frame's state. The one path of `render` and `shadertoy-local render`.
+
+    `watchdog` (entered) waits for the GPU after each pass, so a runaway frame ends with a message."""
+    renderer = build_renderer(ctx, project, options)
+    try:
+        if watchdog is not None:
+            watchdog.attach(renderer)
+        state = run_to_frame(renderer, frame=frame, size=size, fps=fps, time=time, mouse=mouse, date=date,
+                             keys=keys, target=target)
+        return renderer.read(state.size, target), state
+    finally:
+        renderer.release()
+
+
 def render(
     shader: str | os.PathLike[str] | ShaderSource | Project,
     state: FrameState | None = None,
@@ -81,10 +92,13 @@ def render(
     glsl_version: str = "auto",
     ctx: moderngl.Context | None = None,
     defines: Mapping[str, str] | None = None,
+    options: BuildOptions | None = None,
 ) -> np.ndarray:
     """Render frame `state.frame` of a shader or project headless; returns (h, w, 4), row 0 the top row.
 
     Programs with buffers run frames 0..state.frame first (iTime k/60), so their buffers hold what they would.
+    `options` (a BuildOptions: include dirs, defines, GLSL version, time wrap, media policy) replaces the
+    `include_dirs`, `glsl_version` and `defines` keywords; give one or the other.
 
     Example:
         >>> img = render("void mainImage(out vec4 c, in vec2 p) { c = vec4(0.5); }", FrameState(size=(8, 8)))
@@ -95,20 +109,21 @@ def render(
                               " (e.g. FrameState(size=(64, 36), time=1.0))")
     if target not in get_args(Target):
         raise UsageError(f"target must be one of {', '.join(get_args(Target))}, got {target!r}")
-    dirs = validate.folders("include_dirs", include_dirs)
-    defines = validate.defines("defines", defines)
-    project = as_project(shader)
+    if options is None:
+        options = BuildOptions(glsl_version=glsl_version, include_dirs=validate.folders("include_dirs", include_dirs),
+                               defines=validate.defines("defines", defines))
+    else:
+        validate.instance("options", options, BuildOptions, " (e.g. BuildOptions(defines={'N': '3'}))")
+        if tuple(include_dirs) or glsl_version != "auto" or defines:
+            raise UsageError("render: give options= or include_dirs/glsl_version/defines, not both "
+                             "(put them in the BuildOptions)")
+    project = load(shader, options)
     if ctx is None:
         ctx = headless_context()
     else:
         import moderngl
 
         validate.instance("ctx", ctx, moderngl.Context, " (from headless_context())")
-    renderer = ProjectRenderer(ctx, project, glsl_version=choose_glsl_version(ctx, glsl_version),
-                               include_dirs=dirs, defines=defines)
-    try:
-        run_to_frame(renderer, frame=state.frame, size=state.size, fps=state.frame_rate, time=state.time,
-                     mouse=state.mouse, date=state.date, target=target)
-        return renderer.read(state.size, target)
-    finally:
-        renderer.release()
+    image, _ = render_frame(ctx, project, options, frame=state.frame, size=state.size, fps=state.frame_rate,
+                            time=state.time, mouse=state.mouse, date=state.date, target=target)
+    return image

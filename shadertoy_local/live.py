@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .build import BuildOptions, build_renderer, load
 from .diagnostics import Diagnostic
 from .errors import IncludeError, ProjectError, ShaderCompileError
 from .input import KeyboardState
@@ -65,19 +66,19 @@ def _file_signature(paths: Sequence[Path]) -> str:
 class ProgramReloader:
     """Holds the last good renderer of a project (any form load_project accepts) and reloads it on request."""
 
-    def __init__(self, ctx: moderngl.Context, path: Path, *, glsl_version: str, include_dirs: Sequence[Path] = (),
-                 keyboard: KeyboardState | None = None, assets: Path | None = None,
+    def __init__(self, ctx: moderngl.Context, path: Path, *, glsl_version: str = "auto",
+                 include_dirs: Sequence[Path] = (), keyboard: KeyboardState | None = None, assets: Path | None = None,
                  missing_media: str = "error", defines: Mapping[str, str] | None = None,
-                 time_wrap: float | None = None) -> None:
+                 time_wrap: float | None = None, options: BuildOptions | None = None) -> None:
+        """`options` (a BuildOptions) replaces the glsl_version, include_dirs, assets, missing_media, defines and
+        time_wrap keywords."""
         self.ctx = ctx
-        self.defines = dict(defines or {})
-        self.time_wrap = time_wrap
+        if options is None:
+            options = BuildOptions(glsl_version=glsl_version, include_dirs=tuple(include_dirs), defines=defines or {},
+                                   time_wrap=time_wrap, missing_media=missing_media, assets=assets)
+        self.options = options.for_context(ctx)  # "auto" resolved once, not on every reload
         self.path = path
-        self.glsl_version = glsl_version
-        self.include_dirs = tuple(include_dirs)
         self.keyboard = keyboard or KeyboardState()
-        self.assets = assets
-        self.missing_media = missing_media
         self.renderer: ProjectRenderer | None = None
         self.dependencies: tuple[Path, ...] = (path.absolute(),)
         self.failed = False
@@ -91,65 +92,92 @@ class ProgramReloader:
         self.dependencies = tuple(dict.fromkeys(p.absolute() for p in (self.path, *paths)))
 
     def load(self) -> ReloadResult:
-        """Look at the files once; compile when their content differs from the last attempt."""
-        from .loaders import load_project
-
+        """Look at the files once; build when what a build reads differs from the last attempt."""
         t0 = time.perf_counter()
         read = self.dependencies
         before = _file_signature(read)
         try:
-            project = load_project(self.path, assets=self.assets, missing_media=self.missing_media)
+            project = load(self.path, self.options)
             self._kind = project_kind(self.path)
-            assembled = assemble_project(project, glsl_version=self.glsl_version, include_dirs=self.include_dirs,
-                                         defines=self.defines)
-        except IncludeError as exc:
-            self._watch(*self.dependencies, *exc.watch)
-            if _file_signature(read) != before:
-                return ReloadResult("unchanged")  # read in mid-save (e.g. truncated): the save's own report follows
-            if (gone := self._gone(str(exc))) is not None:
-                return gone
-            self._missing_reported = False
-            if self._seen(str(exc)):
-                return ReloadResult("unchanged")
-            return self._failed([exc.diagnostic], str(exc))
-        except ProjectError as exc:
-            self._watch(*self.dependencies)
-            if _file_signature(read) != before:
-                return ReloadResult("unchanged")
-            if (gone := self._gone(str(exc))) is not None:
-                return gone
-            self._missing_reported = False
-            if self._seen(str(exc)):
-                return ReloadResult("unchanged")
-            return self._failed([self._diagnostic(exc)], str(exc))
+        except (IncludeError, ProjectError) as exc:
+            return self._unusable(exc, read, before)
         self._missing_reported = False
         media = [f.absolute() for f in project.input_files()]
-        self._watch(*(d for _, a in assembled for d in a.dependencies), *project.files, *media)
-        content = "\n".join(a.fragment for _, a in assembled) + _file_signature([*project.files, *media])
-        if self._seen(content):
+        # Compared before building: the passes' code and the bytes of every file the last attempt read or was told
+        # to watch (includes, manifest); media by (mtime, size). A save that changes nothing builds nothing.
+        if self._seen(self._inputs_key(project, media)):
             return ReloadResult("unchanged")
         try:
-            renderer = ProjectRenderer(self.ctx, project, glsl_version=self.glsl_version,
-                                       include_dirs=self.include_dirs, keyboard=self.keyboard, defines=self.defines,
-                                       time_wrap=self.time_wrap)
-        except ShaderCompileError as exc:
+            renderer = build_renderer(self.ctx, project, self.options, keyboard=self.keyboard)  # assembles once
+        except (IncludeError, ShaderCompileError, ProjectError) as exc:  # ProjectError: a texture that cannot be read
+            if isinstance(exc, IncludeError):
+                self._watch(*self.dependencies, *exc.watch)
+            else:
+                self._watch_failed_build(project, media)
             if _file_signature(read) != before:
-                self._last_hash = None  # what was read may be the whole new content: compile it again next time
+                self._last_hash = None  # what was read may be the whole new content: build it again next time
                 return ReloadResult("unchanged")
-            return self._failed(exc.diagnostics, str(exc))
-        except ProjectError as exc:  # a texture that cannot be read, ...
-            if _file_signature(read) != before:
-                self._last_hash = None
-                return ReloadResult("unchanged")
-            return self._failed([self._diagnostic(exc)], str(exc))
+            if isinstance(exc, IncludeError) and (gone := self._gone(str(exc))) is not None:
+                return gone
+            self._remember(project, media)  # the same content again is not built again
+            if isinstance(exc, ShaderCompileError):
+                return self._failed(exc.diagnostics, str(exc))
+            return self._failed([exc.diagnostic] if isinstance(exc, IncludeError) else [self._diagnostic(exc)],
+                                str(exc))
+        assembled = [d for c in renderer.passes for d in c.source.dependencies]
+        self._watch(*assembled, *project.files, *media)
+        if _file_signature(read) == before:
+            self._remember(project, media)
+        else:
+            self._last_hash = None  # changed while building: the next look builds again
         if self.renderer is not None:
             renderer.adopt_state(self.renderer)
             self.renderer.release()
         self.renderer = renderer
         self.failed = False
-        self._known = self._kinds(project, [d for _, a in assembled for d in a.dependencies], media)
+        self._known = self._kinds(project, assembled, media)
         self._lost_failure = None
         return ReloadResult("reloaded", ms=(time.perf_counter() - t0) * 1e3, warnings=project.warnings)
+
+    def _unusable(self, exc: IncludeError | ProjectError, read: tuple[Path, ...], before: str) -> ReloadResult:
+        """A project that did not load: report it once, unless the files changed while being read (the save's own
+        report follows) or a file of the last good load is gone."""
+        self._watch(*self.dependencies, *(exc.watch if isinstance(exc, IncludeError) else ()))
+        if _file_signature(read) != before:
+            return ReloadResult("unchanged")  # read in mid-save (e.g. truncated): the save's own report follows
+        if (gone := self._gone(str(exc))) is not None:
+            return gone
+        self._missing_reported = False
+        if self._seen(str(exc)):
+            return ReloadResult("unchanged")
+        if isinstance(exc, IncludeError):
+            return self._failed([exc.diagnostic], str(exc))
+        return self._failed([self._diagnostic(exc)], str(exc))
+
+    def _inputs_key(self, project: Project, media: list[Path]) -> str:
+        """Everything a build of `project` reads, as text: equal keys build equal renderers (options are fixed)."""
+        parts = [f"{p.kind} {p.name} {p.channel_types()}\n{p.source.text}" for p in project.passes]
+        if project.common is not None:
+            parts.append(project.common.text)
+        for path in dict.fromkeys([*self.dependencies, *(f.absolute() for f in project.files)]):
+            try:
+                parts.append(f"{path}:{hashlib.sha256(path.read_bytes()).hexdigest()}")
+            except OSError:
+                parts.append(f"{path}:missing")
+        return "\n".join(parts) + _file_signature(media)
+
+    def _remember(self, project: Project, media: list[Path]) -> None:
+        """After a build: the key over the files it read (now known), so an unchanged save builds nothing."""
+        self._last_hash = hashlib.sha256(self._inputs_key(project, media).encode()).hexdigest()
+
+    def _watch_failed_build(self, project: Project, media: list[Path]) -> None:
+        """After a build failed past loading: watch what its assembly reads (assembled again: the error path only)."""
+        try:
+            assembled = assemble_project(project, glsl_version=self.options.glsl_version,
+                                         include_dirs=self.options.include_dirs, defines=self.options.defines)
+        except (IncludeError, ProjectError):
+            assembled = []
+        self._watch(*self.dependencies, *(d for _, a in assembled for d in a.dependencies), *project.files, *media)
 
     def main_file(self) -> Path:
         """The file the project is read from: a folder's shadertoy.toml, else the path itself."""

@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import difflib
 import os
-import re
 import sys
 from collections.abc import Mapping
 from pathlib import Path
@@ -50,6 +49,7 @@ from .errors import ProjectError
 from .project import BUFFER_NAMES, DEFAULT_SAMPLERS, FILTERS, WRAPS, Input, Pass, Project, Sampler, cubemap_faces
 from .shadertoy_json import MISSING_MEDIA, is_file, json_type, read_document, short_repr
 from .source import ShaderSource
+from .tomlpos import Locator, toml_locator
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -61,9 +61,6 @@ PASS_KEYS = ("file", "channel0", "channel1", "channel2", "channel3")
 SOURCE_KEYS = ("texture", "cubemap", "volume", "buffer", "keyboard", "cubebuffer")
 OPTION_KEYS = ("filter", "wrap", "vflip")
 _FILE_KINDS = ("texture", "cubemap", "volume")
-
-_HEADER = re.compile(r"^\s*\[\s*([^\[\]]+?)\s*\]\s*(?:#.*)?$")
-_KEY = re.compile(r"""^\s*((?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*')(?:\s*\.\s*(?:[A-Za-z0-9_-]+|"[^"]*"|'[^']*'))*)\s*=""")
 
 
 def load_manifest(path: str | os.PathLike[str], *, missing_media: str = "error") -> Project:
@@ -79,58 +76,20 @@ def load_manifest(path: str | os.PathLike[str], *, missing_media: str = "error")
     return _ManifestLoader(Path(path), missing_media).load()
 
 
-def _split_key(key: str) -> tuple[str, ...]:
-    """A (possibly dotted, possibly quoted) TOML key as its parts."""
-    parts = re.findall(r'"[^"]*"|\'[^\']*\'|[^.\s]+', key)
-    return tuple(p[1:-1] if p[:1] in "\"'" else p for p in parts)
-
-
-class _Lines:
-    """The line and column of each table header and key of a TOML text, found by a simple scan (good for error
-    messages)."""
-
-    def __init__(self, text: str) -> None:
-        self.count = len(text.splitlines()) or 1
-        self.at: dict[tuple[str, ...], tuple[int, int]] = {}
-        table: tuple[str, ...] = ()
-        for number, line in enumerate(text.splitlines(), start=1):
-            m = _HEADER.match(line)
-            if m:
-                table = _split_key(m[1])
-                self.at.setdefault(table, (number, len(line) - len(line.lstrip()) + 1))
-                continue
-            m = _KEY.match(line)
-            if m:
-                parts = _split_key(m[1])
-                for k in range(1, len(parts) + 1):
-                    self.at.setdefault(table + parts[:k], (number, m.start(1) + 1))
-
-    def where(self, path: tuple[str, ...]) -> tuple[int, int] | None:
-        """(line, column) of a key path, or of its nearest enclosing table or key that can be found."""
-        for k in range(len(path), 0, -1):
-            if path[:k] in self.at:
-                return self.at[path[:k]]
-        return None
-
-    def line(self, path: tuple[str, ...]) -> int | None:
-        where = self.where(path)
-        return where[0] if where else None
-
-
 class _ManifestLoader:
     def __init__(self, path: Path, missing_media: str) -> None:
         self.path = path
         self.shown = str(path)
         self.folder = path.parent
         self.missing_media = missing_media
-        self.lines = _Lines("")
+        self.lines = Locator({})
         self.files: list[Path] = [path]
         self.missing: list[str] = []
         self.missing_at: list[tuple[str, ...]] = []  # the key path of each missing media file
         self.warnings: list[str] = []
 
     def error(self, key: tuple[str, ...], message: str) -> ProjectError:
-        at = self.lines.where(key)
+        at = self.lines.find(key)
         where = f"{self.shown}:{at[0]}" if at else self.shown
         field = ".".join(key)
         text = f"{field}: {message}" if field else message
@@ -148,7 +107,8 @@ class _ManifestLoader:
             raise self.error((), "TOML nested too deeply to be a manifest") from None
         except ValueError as exc:  # e.g. an integer literal longer than Python converts
             raise self.error((), f"not usable TOML: {exc}") from None
-        self.lines = _Lines(text)
+        # An error inside a channel's inline table points at the channel's key (on the same line).
+        self.lines = toml_locator(text, inline_keys=False)
         return self.build(data)
 
     def check_keys(self, table: Mapping[str, Any], allowed: tuple[str, ...], at: tuple[str, ...]) -> None:
@@ -205,7 +165,7 @@ class _ManifestLoader:
             count = len(self.missing)
             text = (f"{'1 media file' if count == 1 else f'{count} media files'} not found: "
                     f"{'; '.join(self.missing)} (paths are relative to the manifest's folder)")
-            line, column = self.lines.where(self.missing_at[0]) or (None, None)
+            line, column = self.lines.find(self.missing_at[0]) or (None, None)
             raise ProjectError(f"{self.shown}: {text}", Diagnostic("error", text, self.shown, line, column))
         try:
             return Project.build(image=image, buffers=passes, cubemap=cubemap, sound=sound, common=common,
@@ -272,8 +232,8 @@ class _ManifestLoader:
         if not lost:
             self.files += paths
             return Input(kind, channel, path, sampler)
-        line = self.lines.line((*at, kind))
-        where = f"{self.shown}:{line}: " if line else ""
+        found = self.lines.find((*at, kind))
+        where = f"{self.shown}:{found[0]}: " if found else ""
         self.missing_at.append((*at, kind))
         self.missing.append(f"{where}{'.'.join(at)} {kind} {value!r}: {', '.join(str(p) for p in lost)}")
         if self.missing_media == "black":

@@ -1,4 +1,7 @@
-"""The renderer of whole projects: Buffers A-D, Cube A and Image, with every channel type.
+"""The renderer: whole projects (Buffers A-D, Cube A, Image, Sound) with every channel type, in one class.
+
+A single image pass is a project of one pass: ImageRenderer is ProjectRenderer built from one assembled source,
+with no draw, read or release code of its own.
 
 Per frame, buffers render in the project's order, then Cube A (six faces), then Image. Each buffer is a ping-pong
 pair of RGBA32F textures the size of the image: a pass draws into the back texture, then the pair swaps, and every
@@ -22,9 +25,9 @@ from .errors import ShaderCompileError
 from .frame import FrameState, wrap_time
 from .input import KeyboardState
 from .project import Input, Pass, Project, Sampler
-from .renderer import OutputTargets, Target, compile_program, set_frame_uniforms, set_uniform
+from .renderer import SAMPLE_RATE, OutputTargets, Target, compile_program, set_frame_uniforms, set_uniform
 from .shaderchecks import check_compile_limits
-from .source import AssembledSource, assemble_pass
+from .source import AssembledSource, ShaderSource, assemble_pass
 from .textures import cubemap_texture, image_texture, volume_texture
 
 if TYPE_CHECKING:
@@ -186,16 +189,28 @@ class ProjectRenderer:
                  kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None,
                  time_wrap: float | None = None) -> None:
         validate.instance("project", project, Project, " (e.g. load_project(path))")
+        defines = validate.defines("defines", defines)
+        kinds = tuple(kinds)
+        assembled = assemble_project(project, glsl_version=glsl_version, include_dirs=include_dirs, kinds=kinds,
+                                     defines=defines)
+        self._build(ctx, project, assembled, kinds=kinds, keyboard=keyboard, defines=defines, time_wrap=time_wrap)
+
+    def _build(self, ctx: moderngl.Context, project: Project, assembled: Sequence[tuple[Pass, AssembledSource]], *,
+               kinds: tuple[str, ...], keyboard: KeyboardState | None, defines: dict[str, str],
+               time_wrap: float | None, own_errors: bool = False) -> None:
+        """Compile already assembled passes and load the project's inputs: what every constructor shares.
+
+        own_errors: a failed pass raises its own ShaderCompileError unchanged (one pass, no project to name)."""
         self.ctx = ctx
-        self.defines = validate.defines("defines", defines)
+        self.defines = defines
         self.time_wrap = time_wrap  # iTime is uploaded modulo this period (frame.wrap_time), if set
         self.project = project
-        self.kinds = tuple(kinds)
+        self.kinds = kinds
         self.keyboard = keyboard or KeyboardState()
         self.targets = OutputTargets(ctx)
         self._resources: list[Any] = []
         try:
-            self.passes = self._compile(glsl_version, include_dirs)
+            self.passes = self._compile(assembled, own_errors)
             self._setup_inputs()
         except BaseException:
             self.release()
@@ -207,11 +222,10 @@ class ProjectRenderer:
         self.after_pass: Callable[[str, FrameState], None] | None = None
 
     # ---- setup ----------------------------------------------------------------------------------------------
-    def _compile(self, glsl_version: str, include_dirs: Sequence[Path]) -> list[_CompiledPass]:
+    def _compile(self, assembled: Sequence[tuple[Pass, AssembledSource]], own_errors: bool) -> list[_CompiledPass]:
         compiled: list[_CompiledPass] = []
         failures: list[ShaderCompileError] = []
-        for spec, source in assemble_project(self.project, glsl_version=glsl_version, include_dirs=include_dirs,
-                                             kinds=self.kinds, defines=self.defines):
+        for spec, source in assembled:
             try:
                 check_compile_limits(source)  # refuse what would compile for minutes (it cannot be interrupted)
                 program = compile_program(self.ctx, source)
@@ -221,6 +235,8 @@ class ProjectRenderer:
             vao = self.ctx.vertex_array(program, [])
             self._resources += [vao, program]
             compiled.append(_CompiledPass(spec, source, program, vao))
+        if failures and own_errors and len(failures) == 1:
+            raise failures[0]
         if failures:
             # An error in Common shows up in every pass that includes it: report each message once.
             seen: dict[str, Any] = {}
@@ -394,8 +410,8 @@ class ProjectRenderer:
         fbo.use()
         self.ctx.viewport = (0, 0, *size)
         program = compiled.program
-        set_uniform(program, "iSampleRate", 44100.0)
-        set_uniform(program, "iBlockOffset", offset / 44100.0)
+        set_uniform(program, "iSampleRate", float(SAMPLE_RATE))
+        set_uniform(program, "iBlockOffset", offset / SAMPLE_RATE)
         set_uniform(program, "iChannelTime", [0.0] * 4)
         set_uniform(program, "iChannelResolution", channel_res)
         set_uniform(program, "shadertoy_SampleOffset", offset)
@@ -430,3 +446,30 @@ class ProjectRenderer:
         for r in self._resources:
             r.release()
         self._resources.clear()
+
+
+class ImageRenderer(ProjectRenderer):
+    """Renders one assembled image pass: ProjectRenderer for a project of that one pass, with no inputs
+    (every channel samples as (0,0,0,1), iChannelResolution is zero). Same draw, render, read and release.
+
+    Example:
+        >>> from shadertoy_local import headless_context, assemble_image_pass, ShaderSource, FrameState
+        >>> ctx = headless_context()
+        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
+        >>> ImageRenderer(ctx, src).render(FrameState(size=(4, 2))).shape
+        (2, 4, 4)
+    """
+
+    def __init__(self, ctx: moderngl.Context, source: AssembledSource) -> None:
+        validate.instance("source", source, AssembledSource, " (from assemble_image_pass(...))")
+        self.source = source
+        # The project's one pass holds the assembled text under the user's file name (the watchdog names passes
+        # by it); it is compiled as given, never assembled again.
+        image = Pass.image(ShaderSource(source.fragment, source.main_path, Path(source.main_path).parent))
+        self._build(ctx, Project.build(image=image), [(image, source)], kinds=("image",), keyboard=None,
+                    defines={}, time_wrap=None, own_errors=True)
+
+    @property
+    def program(self) -> moderngl.Program:
+        """The compiled program, for uniforms beyond Shadertoy's (draw sets only Shadertoy's, so they stay)."""
+        return self.passes[0].program

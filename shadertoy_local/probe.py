@@ -13,6 +13,7 @@ Example:
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -20,9 +21,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .build import BuildOptions, load
 from .context import headless_context
 from .frame import FrameState
-from .headless import as_project, render
+from .headless import render
 from .project import Project
 from .source import ShaderSource
 
@@ -53,22 +55,26 @@ class MarchProbe:
 
 def probe_march(shader: str | os.PathLike[str] | ShaderSource | Project, size: tuple[int, int], *,
                 defines: Mapping[str, str] | None = None, state: FrameState | None = None,
-                ctx: moderngl.Context | None = None, glsl_version: str = "auto") -> MarchProbe:
-    """Render the shader's raw march outputs and its colour at `size` (see the module doc)."""
-    project = as_project(shader)
+                ctx: moderngl.Context | None = None, glsl_version: str = "auto",
+                options: BuildOptions | None = None) -> MarchProbe:
+    """Render the shader's raw march outputs and its colour at `size` (see the module doc); `options` (instead
+    of `glsl_version`) give include dirs, defines under `defines`, time wrap."""
+    options = options or BuildOptions(glsl_version=glsl_version)
+    project = load(shader, options)
     state = state or FrameState(size=size)
     if state.size != size:
         state = FrameState(size=size, time=state.time, frame=state.frame, time_delta=state.time_delta,
                            frame_rate=state.frame_rate, mouse=state.mouse, date=state.date)
-    base = dict(defines or {})
-    base.pop("RM_DEBUG", None)
+    base = {**options.defines, **(defines or {})}
+    base.pop("RM_DEBUG", None)  # the probe sets it per output
+    options = dataclasses.replace(options, defines={})
 
     own_ctx = ctx is None
     gl = ctx or headless_context()
 
     def output(mode: str | None) -> np.ndarray:
         d = dict(base, RM_DEBUG=mode) if mode else base
-        return render(project, state, target="rgba32f", defines=d, ctx=gl, glsl_version=glsl_version)[..., :3]
+        return render(project, state, target="rgba32f", ctx=gl, options=options.with_defines(d))[..., :3]
 
     try:
         march, normal, st, color = (output(m) for m in ("RM_OUT_MARCH", "RM_OUT_NORMAL", "RM_OUT_STATE", None))

@@ -4,7 +4,9 @@
         shader_snapshot("scene.glsl", time=1.0)
 
 Goldens live beside the test in `__snapshots__/<test module>/<name>.png` (name: the test's name, then `_2`, `_3`
-for further calls in the same test). `pytest --shader-snapshot-update` writes them. Thresholds, in order of
+for further calls in the same test). The call builds the project as every command does (shadertoy_local.build):
+`include_dirs=`, `defines=`, `time_wrap=`, `glsl_version=`, or one `options=BuildOptions(...)`.
+`pytest --shader-snapshot-update` writes them. Thresholds, in order of
 precedence: the call's arguments, a `@pytest.mark.shader_snapshot(tolerance=..., max_fraction=..., min_psnr=...)`
 marker, the ini keys `shader_snapshot_tolerance`, `shader_snapshot_max_fraction`, `shader_snapshot_min_psnr`.
 On failure the actual image and an amplified diff are written to `.shader-snapshot-failures/` under the rootdir
@@ -100,10 +102,11 @@ def _safe(name: str) -> str:
 def shader_snapshot(request: pytest.FixtureRequest) -> Any:
     """Render `project` headless and compare it with its golden image (see the module docstring)."""
     from . import __version__
-    from .context import choose_glsl_version, headless_context
-    from .headless import as_project, run_to_frame
+    from .build import BuildOptions, load
+    from .context import headless_context
+    from .errors import UsageError
+    from .headless import render_frame
     from .input import KeyTimeline
-    from .multipass import ProjectRenderer
 
     config = request.config
     counter = [0]
@@ -111,23 +114,27 @@ def shader_snapshot(request: pytest.FixtureRequest) -> Any:
     def snapshot(project: Any, *, time: float = 0.0, frame: int = 0, size: tuple[int, int] = (320, 180),
                  mouse: tuple[float, float, float, float] | None = None,
                  date: tuple[float, float, float, float] | None = None, keys: str | KeyTimeline | None = None,
-                 name: str | None = None, tolerance: int | None = None) -> None:
+                 name: str | None = None, tolerance: int | None = None, include_dirs: Any = (),
+                 defines: dict[str, str] | None = None, time_wrap: float | None = None, glsl_version: str = "auto",
+                 options: BuildOptions | None = None) -> None:
         __tracebackhide__ = True
         counter[0] += 1
         label = _safe(name or (request.node.name if counter[0] == 1 else f"{request.node.name}_{counter[0]}"))
         if _CTX_KEY not in config.stash:
             config.stash[_CTX_KEY] = headless_context()
         ctx = config.stash[_CTX_KEY]
-        glsl = choose_glsl_version(ctx, "auto")
-        renderer = ProjectRenderer(ctx, as_project(project), glsl_version=glsl)
-        try:
-            timeline = KeyTimeline.parse(keys) if isinstance(keys, str) else keys
-            fps = 60.0
-            run_to_frame(renderer, frame=frame, size=size, fps=fps, time=time, mouse=mouse or (0.0, 0.0, 0.0, 0.0),
-                         date=date or (0.0, 0.0, 0.0, 0.0), keys=timeline)
-            actual = renderer.read(size)[..., :3]
-        finally:
-            renderer.release()
+        if options is None:
+            options = BuildOptions(glsl_version=glsl_version, include_dirs=include_dirs, defines=defines or {},
+                                   time_wrap=time_wrap)
+        elif tuple(include_dirs) or defines or time_wrap is not None or glsl_version != "auto":
+            raise UsageError("shader_snapshot: give options= or include_dirs/defines/time_wrap/glsl_version, not both "
+                             "(put them in the BuildOptions)")
+        options = options.for_context(ctx)
+        glsl = options.glsl_version
+        timeline = KeyTimeline.parse(keys) if isinstance(keys, str) else keys
+        image, _ = render_frame(ctx, load(project, options), options, frame=frame, size=size, fps=60.0, time=time,
+                                mouse=mouse or (0.0, 0.0, 0.0, 0.0), date=date or (0.0, 0.0, 0.0, 0.0), keys=timeline)
+        actual = image[..., :3]
         renderer_name = str(ctx.info["GL_RENDERER"])
         golden = _golden_path(request, label)
         meta = {"renderer": renderer_name, "glsl_version": glsl, "size": f"{size[0]}x{size[1]}", "time": repr(time),

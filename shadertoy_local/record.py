@@ -16,14 +16,15 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import RenderError
+from .build import BuildOptions, build_renderer
+from .errors import RenderError, UsageError
 from .frame import FrameState, Vec4
 from .input import KeyTimeline, MouseState, MouseTimeline
 from .multipass import ProjectRenderer
@@ -249,20 +250,20 @@ def record(ctx: moderngl.Context, project: Project, output: str, options: Record
            glsl_version: str = "300es", include_dirs: tuple[Path, ...] = (),
            defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
            progress: Callable[[int, int, float], None] | None = None,
-           watchdog: Watchdog | None = None) -> RecordResult:
+           watchdog: Watchdog | None = None, build: BuildOptions | None = None) -> RecordResult:
     """Record `project` to `output` (any format video.open_writer knows); Ctrl-C/SIGTERM keep a valid file.
 
     A watchdog (shadertoy_local.watchdog) guards the recording: the CLI passes one (entered) with its
     --frame-timeout; without one, a watchdog with no frame limit still answers signals. When a signal comes
     while a frame keeps the GPU busy for more than a second, it saves the frames so far and ends the process
-    (exit code 130).
+    (exit code 130). `build` (a BuildOptions) replaces the glsl_version, include_dirs, defines and time_wrap
+    keywords.
 
     Example:
         >>> record(ctx, project, "out.mp4", RecordOptions(frames=120))  # doctest: +SKIP
     """
     check_destination(output, force=options.force, indices=options.recorded)
-    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, defines=defines,
-                               time_wrap=time_wrap)
+    renderer = build_renderer(ctx, project, _build_options(build, glsl_version, include_dirs, defines, time_wrap))
     try:
         renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
         source = FrameSource(ctx, renderer, options)
@@ -323,14 +324,29 @@ def _record_frames(source: FrameSource, writer: FrameWriter, output: str, option
     return RecordResult(writer.frames, stopping.is_set(), time.perf_counter() - started, output)
 
 
+def _build_options(build: BuildOptions | None, glsl_version: str, include_dirs: Sequence[Path],
+                   defines: Mapping[str, str] | None, time_wrap: float | None) -> BuildOptions:
+    """`build` itself, else the BuildOptions the separate keywords describe; both at once is a UsageError."""
+    if build is None:
+        return BuildOptions(glsl_version=glsl_version, include_dirs=tuple(include_dirs), defines=defines or {},
+                            time_wrap=time_wrap)
+    if glsl_version != "300es" or tuple(include_dirs) or defines or time_wrap is not None:
+        raise UsageError("give build= or glsl_version/include_dirs/defines/time_wrap, not both "
+                         "(put them in the BuildOptions)")
+    return build
+
+
 def iter_frames(ctx: moderngl.Context, project: Project, options: RecordOptions, *,
-                glsl_version: str = "300es") -> Iterator[np.ndarray]:
-    """The recording's frames as (h, w, 3) uint8 RGB arrays, top row first (each a fresh copy).
+                glsl_version: str = "300es", include_dirs: Sequence[Path] = (),
+                defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
+                build: BuildOptions | None = None) -> Iterator[np.ndarray]:
+    """The recording's frames as (h, w, 3) uint8 RGB arrays, top row first (each a fresh copy); the build
+    options as record()'s.
 
     Example:
         >>> for rgb in iter_frames(ctx, project, RecordOptions(frames=10, size=(64, 36))): ...  # doctest: +SKIP
     """
-    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version)
+    renderer = build_renderer(ctx, project, _build_options(build, glsl_version, include_dirs, defines, time_wrap))
     source = FrameSource(ctx, renderer, options)
     try:
         for index in source.frames(lambda: False):

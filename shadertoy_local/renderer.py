@@ -1,6 +1,7 @@
-"""The renderer: owns the GL objects of a pass and draws one frame from a FrameState.
+"""The GL pieces the renderer (multipass.ProjectRenderer, and ImageRenderer over it) is built from: compiling a
+pass, setting uniforms, and the output targets a frame is drawn into and read back from.
 
-It reads no clock, file or keyboard. Readback flips rows so that row 0 of every returned array is the top
+Nothing here reads a clock, file or keyboard. Readback flips rows so that row 0 of every returned array is the top
 row of the image (fragCoord.y = height - 0.5).
 """
 
@@ -10,7 +11,6 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from . import validate
 from .diagnostics import explain_host_errors, map_diagnostics, parse_log
 from .errors import RenderError, ShaderCompileError
 from .frame import FrameState
@@ -21,7 +21,8 @@ if TYPE_CHECKING:
 
 Target = Literal["rgba8", "rgba32f"]
 _DTYPES: dict[str, tuple[str, type]] = {"rgba8": ("f1", np.uint8), "rgba32f": ("f4", np.float32)}
-SAMPLE_RATE = 44100.0
+# Shadertoy's audio rate in Hz: iSampleRate, and the rate of the Sound pass (the one place it is written).
+SAMPLE_RATE = 44100
 
 
 def compile_program(ctx: moderngl.Context, source: AssembledSource) -> moderngl.Program:
@@ -82,7 +83,7 @@ def set_frame_uniforms(program: moderngl.Program, state: FrameState,
         "iChannelTime": [0.0] * 4,  # playback time of video/audio inputs, which this tool has none of
         "iMouse": state.mouse,
         "iDate": state.date,
-        "iSampleRate": SAMPLE_RATE,
+        "iSampleRate": float(SAMPLE_RATE),
         "iChannelResolution": channel_resolution or [(0.0, 0.0, 0.0)] * 4,
         "iFrame": state.frame,
         "iTimeDelta": state.time_delta,
@@ -151,53 +152,3 @@ class OutputTargets:
             self.release_framebuffer(fbo)
         self._targets.clear()
 
-
-class ImageRenderer:
-    """Renders a single assembled image pass (no inputs: every channel samples as (0,0,0,1)).
-
-    Example:
-        >>> from shadertoy_local import headless_context, assemble_image_pass, ShaderSource, FrameState
-        >>> ctx = headless_context()
-        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
-        >>> ImageRenderer(ctx, src).render(FrameState(size=(4, 2))).shape
-        (2, 4, 4)
-    """
-
-    def __init__(self, ctx: moderngl.Context, source: AssembledSource) -> None:
-        validate.instance("source", source, AssembledSource, " (from assemble_image_pass(...))")
-        self.ctx = ctx
-        self.source = source
-        self.program = compile_program(ctx, source)
-        self._vao = ctx.vertex_array(self.program, [])
-        # An unbound channel samples as (0,0,0,1), as an empty texture unit does in WebGL2.
-        self._black = ctx.texture((1, 1), 4, bytes([0, 0, 0, 255]))
-        self.targets = OutputTargets(ctx)
-
-    def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
-        """Render one frame into the target of `state.size`; returns the framebuffer (no readback)."""
-        import moderngl
-
-        fbo = self.targets.get(state.size, target)
-        fbo.use()
-        self.ctx.viewport = (0, 0, *state.size)
-        set_frame_uniforms(self.program, state)
-        for unit in range(4):
-            self._black.use(location=unit)
-        self._vao.render(mode=moderngl.TRIANGLES, vertices=3)
-        return fbo
-
-    def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
-        """Render and read back: uint8 (rgba8) or unclamped float32 (rgba32f), shape (h, w, 4), row 0 on top."""
-        self.draw(state, target)
-        return self.targets.read(state.size, target)
-
-    def read(self, size: tuple[int, int], target: Target = "rgba8") -> np.ndarray:
-        """Read back the last frame drawn at `size` into `target`, row 0 on top."""
-        return self.targets.read(size, target)
-
-    def release(self) -> None:
-        """Free the GL objects (the context stays)."""
-        self.targets.release()
-        self._vao.release()
-        self._black.release()
-        self.program.release()

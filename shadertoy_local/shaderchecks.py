@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from typing import TYPE_CHECKING
 
 from .diagnostics import Diagnostic
@@ -20,7 +20,6 @@ from .errors import ShaderCompileError
 from .source import blank_comments
 
 if TYPE_CHECKING:
-    from .multipass import ProjectRenderer
     from .source import AssembledSource
 
 MAX_ARRAY_ELEMENTS = 4096
@@ -140,12 +139,13 @@ def _has_exit(text: str, header_end: int) -> bool:
     return re.search(r"\b(?:break|return|discard)\b", body) is not None
 
 
-def loop_warnings(renderer: ProjectRenderer) -> list[str]:
-    """Warnings (`file:line: warning: ...`) about loops llvmpipe cuts short; empty on any other renderer."""
-    if "llvmpipe" not in str(renderer.ctx.info.get("GL_RENDERER", "")).lower():
+def loop_warnings(gl_renderer: str, sources: Iterable[AssembledSource]) -> list[str]:
+    """Warnings (`file:line: warning: ...`) about loops llvmpipe cuts short in the passes' sources; empty on any
+    other GL renderer (`gl_renderer` is the context's GL_RENDERER string)."""
+    if "llvmpipe" not in gl_renderer.lower():
         return []
     seen: dict[str, None] = {}
-    for compiled in renderer.passes:
-        for path, line, message in _loop_problems(compiled.source):
+    for source in sources:
+        for path, line, message in _loop_problems(source):
             seen.setdefault(f"{path}:{line}: warning: {message}", None)
     return list(seen)

@@ -17,16 +17,16 @@ from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
+from .build import BuildOptions, build_renderer
 from .encode import atomic_write, check_output_path
 from .errors import ProjectError
-from .multipass import ProjectRenderer
 from .project import Pass, Project
+from .renderer import SAMPLE_RATE
 from .source import ShaderSource
 
 if TYPE_CHECKING:
     import moderngl
 
-SAMPLE_RATE = 44100
 ROW = 2048  # samples per row of the target
 BLOCK_ROWS = 256  # rows per draw: 524288 samples (about 12 s) per block
 MAX_SAMPLES = (2**32 - 1 - 36) // 4  # a WAV's sizes are 32-bit: 4 GiB less its header, 4 bytes per stereo sample
@@ -40,7 +40,7 @@ def sound_file_project(path: Path) -> Project:
 
 
 def sample_count(duration: float) -> int:
-    """round(duration * 44100), refused (ProjectError naming the limit) unless 1 <= it <= what a WAV holds."""
+    """round(duration * SAMPLE_RATE), refused (ProjectError naming the limit) unless 1 <= it <= what a WAV holds."""
     if isinstance(duration, bool) or not isinstance(duration, (int, float)):
         raise ProjectError(f"sound duration must be a number of seconds, got {duration!r}")
     if not math.isfinite(duration) or not 0 < duration <= MAX_SECONDS:
@@ -53,14 +53,16 @@ def sample_count(duration: float) -> int:
 
 
 def sound_blocks(ctx: moderngl.Context, project: Project, *, duration: float, glsl_version: str = "300es",
-                 include_dirs: Sequence[Path] = ()) -> Iterator[np.ndarray]:
+                 include_dirs: Sequence[Path] = (), options: BuildOptions | None = None) -> Iterator[np.ndarray]:
     """The project's Sound pass as float32 blocks of up to 524288 samples, shape (n, 2), in order; the first
-    `next()` compiles the pass. Together they hold round(duration * 44100) samples."""
+    `next()` compiles the pass. Together they hold round(duration * SAMPLE_RATE) samples."""
     if project.sound is None:
         where = f"{project.path}: " if project.path else ""
         raise ProjectError(f"{where}the project has no Sound pass (a pass with vec2 mainSound(int samp, float time))")
     count = sample_count(duration)
-    renderer = ProjectRenderer(ctx, project, glsl_version=glsl_version, include_dirs=include_dirs, kinds=("sound",))
+    if options is None:  # options (a BuildOptions: include dirs, defines, GLSL version) replace the two keywords
+        options = BuildOptions(glsl_version=glsl_version, include_dirs=tuple(include_dirs))
+    renderer = build_renderer(ctx, project, options, kinds=("sound",))
     target = ctx.framebuffer([ctx.texture((ROW, BLOCK_ROWS), 4, dtype="f4")])
     try:
         for offset in range(0, count, ROW * BLOCK_ROWS):
@@ -78,13 +80,13 @@ def sound_blocks(ctx: moderngl.Context, project: Project, *, duration: float, gl
 
 
 def render_sound(ctx: moderngl.Context, project: Project, *, duration: float, glsl_version: str = "300es",
-                 include_dirs: Sequence[Path] = ()) -> np.ndarray:
-    """The project's Sound pass as float32 samples, shape (n, 2), n = round(duration * 44100), in memory
+                 include_dirs: Sequence[Path] = (), options: BuildOptions | None = None) -> np.ndarray:
+    """The project's Sound pass as float32 samples, shape (n, 2), n = round(duration * SAMPLE_RATE), in memory
     (8 bytes a sample: for long sounds give `sound_blocks` to `write_wav` instead)."""
     out = np.empty((sample_count(duration), 2), dtype=np.float32)
     offset = 0
     for block in sound_blocks(ctx, project, duration=duration, glsl_version=glsl_version,
-                              include_dirs=include_dirs):
+                              include_dirs=include_dirs, options=options):
         out[offset:offset + len(block)] = block
         offset += len(block)
     return out
@@ -95,7 +97,8 @@ def check_wav_path(path: str | os.PathLike[str]) -> Path:
     return check_output_path(path, (".wav",))
 
 
-def write_wav(path: str | os.PathLike[str], samples: np.ndarray | Iterable[np.ndarray]) -> Path:
+def write_wav(path: str | os.PathLike[str], samples: np.ndarray | Iterable[np.ndarray], *,
+              replace: bool = True) -> Path:
     """Stereo 16-bit PCM at 44100 Hz from an (n, 2) array or blocks of them (e.g. `sound_blocks`), written as they
     come; values beyond [-1, 1] are clipped. Written atomically."""
     p = check_wav_path(path)
@@ -110,5 +113,5 @@ def write_wav(path: str | os.PathLike[str], samples: np.ndarray | Iterable[np.nd
                 pcm = (np.clip(np.nan_to_num(block), -1.0, 1.0) * 32767.0).round().astype("<i2")
                 w.writeframesraw(pcm.tobytes())
 
-    atomic_write(p, write)
+    atomic_write(p, write, replace=replace)  # replace=False: never replace an existing file (encode.commit)
     return p

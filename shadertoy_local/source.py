@@ -47,8 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import validate
-from .diagnostics import Diagnostic
-from .errors import IncludeError, ProjectError
+from .errors import Diagnostic, IncludeError, ProjectError
 from .textfile import read_source_text
 
 GLSL_VERSIONS = ("300es", "330")

@@ -64,18 +64,20 @@ class LiveProcess:
     def _read(self) -> None:
         if self.proc.stdout is None:
             return
-        for line in self.proc.stdout:
-            event = json.loads(line)
-            event["received"] = time.monotonic()  # when this process read it (for latency benchmarks)
-            with self._cond:
-                self.events.append(event)
-                self._cond.notify_all()
+        with self.proc.stdout:  # closed by its reader at end of file, so no pipe is left for the collector to warn of
+            for line in self.proc.stdout:
+                event = json.loads(line)
+                event["received"] = time.monotonic()  # when this process read it (for latency benchmarks)
+                with self._cond:
+                    self.events.append(event)
+                    self._cond.notify_all()
 
     def _read_err(self) -> None:
         if self.proc.stderr is None:
             return
-        for line in self.proc.stderr:
-            self.stderr.append(line)
+        with self.proc.stderr:
+            for line in self.proc.stderr:
+                self.stderr.append(line)
 
     def mark(self) -> int:
         """An index into the event list: wait_for(..., since=mark) only looks at later events."""

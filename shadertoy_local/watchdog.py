@@ -146,7 +146,8 @@ class Watchdog:
 
         self._names = {p.name: str(p.source.path) for p in renderer.project.passes}
         renderer.after_pass = self.pass_done
-        for warning in loop_warnings(renderer):
+        gl_renderer = str(renderer.ctx.info.get("GL_RENDERER", ""))
+        for warning in loop_warnings(gl_renderer, (compiled.source for compiled in renderer.passes)):
             self.err.write(warning + "\n")
         self.err.flush()
 

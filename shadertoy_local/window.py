@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+from .build import BuildOptions
 from .errors import ShadertoyLocalError
 from .events import EventStream, Messages, diagnostics_json
 from .frame import Clock, FrameState, Tick, idate_now
@@ -47,18 +48,13 @@ class RunOptions:
     size: tuple[int, int] = (960, 540)
     vsync: bool = True
     fps: float | None = None
-    include_dirs: tuple[Path, ...] = ()
-    defines: tuple[tuple[str, str], ...] = ()
-    time_wrap: float | None = None
-    glsl_version: str = "auto"
+    build: BuildOptions = field(default_factory=BuildOptions)  # how the project is built (include dirs, ...)
     screenshot_dir: Path = Path(".")
     events: bool = False
     reset_on_reload: bool = False
     trace_pixels: int = 0
     force_polling: bool = False
     quit_after: int = 0
-    assets: Path | None = None
-    missing_media: str = "error"
     frame_timeout: float = DEFAULT_FRAME_TIMEOUT_S  # seconds one pass may keep the GPU busy (0: no limit)
 
 
@@ -90,21 +86,19 @@ class LiveWindow:
     def run(self) -> int:
         import glfw
 
-        from .context import choose_glsl_version, window_context
+        from .context import window_context
 
         self.window, self.ctx = window_context(f"{self.name} - shadertoy-local", self.options.size,
                                                vsync=self.options.vsync)
         try:
-            return self._run(glfw, choose_glsl_version(self.ctx, self.options.glsl_version))
+            return self._run(glfw, self.options.build.for_context(self.ctx))
         finally:
             glfw.terminate()
 
-    def _run(self, glfw: Any, glsl_version: str) -> int:
+    def _run(self, glfw: Any, build: BuildOptions) -> int:
         self.glfw = glfw
-        self.reloader = ProgramReloader(self.ctx, self.options.shader, glsl_version=glsl_version,
-                                        include_dirs=self.options.include_dirs, keyboard=self.keyboard,
-                                        assets=self.options.assets, missing_media=self.options.missing_media,
-                                        defines=dict(self.options.defines), time_wrap=self.options.time_wrap)
+        glsl_version = build.glsl_version
+        self.reloader = ProgramReloader(self.ctx, self.options.shader, options=build, keyboard=self.keyboard)
         self._queries = [self.ctx.query(time=True) for _ in range(3)]
         self._install_callbacks()
         self.watcher = DependencyWatcher(self._on_files_changed, force_polling=self.options.force_polling,

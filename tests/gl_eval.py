@@ -2,8 +2,8 @@
 
 A case is (label, GLSL expression returning vec4), or with statements=True a block of statements that returns one;
 its inputs are float RGBA arrays of shape (N, 4), one per sampler uA, uB, uC, ... of the shader template, which
-holds `%s` where the cases go (as `if (uCase == i) ...` lines). The pass is a buffer pass, so all four output
-channels come back unclamped."""
+holds `%s` where the cases go (as `if (uCase == i) ...` lines); case_shader writes that template. The pass is a
+buffer pass, so all four output channels come back unclamped."""
 
 from __future__ import annotations
 
@@ -14,6 +14,38 @@ from shadertoy_local.renderer import compile_program
 from shadertoy_local.source import assemble_pass
 
 SAMPLERS = ("uA", "uB", "uC", "uD")
+_TEXEL_PART = {"vec4": "", "vec3": ".xyz", "vec2": ".xy", "float": ".x"}  # what of its texel a parameter takes
+
+
+def case_shader(prelude: str, *params: str, returns: str = "vec4") -> str:
+    """The shader template gl_evaluate fills: `prelude` (includes, helpers), then `returns evalCase(params)` holding
+    the cases, its parameters read from samplers uA, uB, ... at the pixel's texel (a vec3 takes .xyz), and its value
+    written out (a float to the red channel).
+
+    Example: case_shader("#include <sdf.glsl>", "vec3 p") for cases such as "return vec4(sdSphere(p, 1.0));".
+    """
+    if not params or len(params) > len(SAMPLERS):
+        raise ValueError(f"expected 1 to {len(SAMPLERS)} evalCase parameters, got {params!r}")
+    kinds = [param.split()[0] for param in params]
+    if any(kind not in _TEXEL_PART for kind in kinds) or returns not in ("vec4", "float"):
+        raise ValueError(f"expected parameters of {sorted(_TEXEL_PART)} and a vec4 or float result, "
+                         f"got {params!r} -> {returns!r}")
+    samplers = SAMPLERS[:len(params)]
+    uniforms = "".join(f"uniform highp sampler2D {name};\n" for name in samplers)
+    reads = ", ".join(f"texelFetch({name}, ij, 0){_TEXEL_PART[kind]}"
+                      for name, kind in zip(samplers, kinds, strict=True))
+    value = f"evalCase({reads})" if returns == "vec4" else f"vec4(evalCase({reads}), 0.0, 0.0, 1.0)"
+    fallback = "vec4(0.0)" if returns == "vec4" else "0.0"  # no case matched
+    return (prelude.replace("%", "%%").rstrip("\n") + "\n" + uniforms + "uniform int uCase;\n"
+            f"{returns} evalCase({', '.join(params)})\n{{\n%s\n    return {fallback};\n}}\n"
+            "void mainImage(out vec4 fragColor, in vec2 fragCoord)\n{\n"
+            f"    ivec2 ij = ivec2(fragCoord);\n    fragColor = {value};\n}}\n")
+
+
+def compile_in_both_versions(ctx, code: str) -> None:
+    """Compile `code` as an image pass as GLSL ES 3.00 and as GLSL 3.30; a compile error raises ShaderCompileError."""
+    for version in ("300es", "330"):
+        compile_program(ctx, assemble_pass("image", ShaderSource(code), glsl_version=version)).release()
 
 
 def gl_evaluate(ctx, shader: str, cases: list[tuple[str, str]], inputs: dict[str, tuple[np.ndarray, ...]], *,

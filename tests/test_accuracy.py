@@ -157,4 +157,5 @@ def test_tiny_sweep_end_to_end(session_ctx, tmp_path):
     assert relaxed["omega=1.5"]["iterations_mean"] < relaxed["omega=1.0"]["iterations_mean"]
     from PIL import Image
 
-    assert Image.open(tmp_path / "out" / "pareto.png").size == (960, 640)
+    with Image.open(tmp_path / "out" / "pareto.png") as plot:
+        assert plot.size == (960, 640)

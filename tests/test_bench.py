@@ -34,7 +34,7 @@ HEAVY_OVER_TRIVIAL_MIN = 10.0
 FIELDS = {"project", "renderer", "vendor", "version", "glsl_version", "cpu_renderer", "size", "width", "height",
           "frames", "warmup", "time", "defines", "passes", "shader_disk_cache", "compile_ms", "first_frame_ms",
           "gpu_ms_median", "gpu_ms_p95", "gpu_ms_min", "host_ms_median", "host_ms_p95", "host_ms_min",
-          "nonfinite_pixels", "flat"}
+          "nonfinite_pixels", "flat", "time_wrap"}
 
 
 @pytest.fixture

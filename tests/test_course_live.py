@@ -11,6 +11,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -23,6 +24,7 @@ from PIL import Image
 from shadertoy_local.course.host import Camera
 from shadertoy_local.course.live import look_rotation, move_camera
 from shadertoy_local.testing import LiveProcess, save_by_rename, save_in_place, start_xvfb
+from shadertoy_local.watchdog import EXIT_INTERRUPTED
 
 TEMPLATE = Path(__file__).parent / "course_template"
 SIZE = 64
@@ -252,6 +254,36 @@ def test_held_key_moves_the_camera_at_5_units_per_second_ctrl_r_resets_ctrl_s_sa
     proc.xdotool("key", "ctrl+q")
     assert proc.proc.wait(timeout=10) == 0
     assert proc.wait_for(lambda e: e["event"] == "quit")["frames"] > 0
+
+
+def test_ctrl_c_closes_the_window_as_run_does(course):
+    proc = course()
+    proc.proc.send_signal(signal.SIGINT)   # the watchdog's handler closes the window; no KeyboardInterrupt
+    assert proc.proc.wait(timeout=10) == 0, "".join(proc.stderr)
+    assert proc.wait_for(lambda e: e["event"] == "quit")["frames"] > 0
+
+
+def test_sigterm_during_a_long_render_ends_the_process_within_two_seconds(reference, template):
+    # A long loop per pixel: a render takes seconds on lavapipe, the main thread waits in wgpu meanwhile.
+    shader = template / RAYMARCHER
+    slow = ("  var acc = 0.0;\n  for (var i = 0; i < 3000; i = i + 1) { for (var j = 0; j < 3000; j = j + 1) "
+            "{ acc = acc + sin(acc + f32(i ^ j)); } }\n  color = linear_to_gamma(color) + vec3f(acc * 1e-30);")
+    shader.write_text(shader.read_text().replace(OUTPUT_LINE, slow))
+    # Time runs (no fixed iTime), so the window renders one slow frame after another: 2 s after the start event a
+    # render is running whatever the machine's load (with a fixed time, a first render that was over by then left
+    # the window idle, and SIGTERM then closed it normally: exit 0).
+    # lavapipe, like llvmpipe, ends an invocation after 65,535 loop iterations: the frame's length comes from
+    # its pixels (192x192, several seconds), not from the loop's nominal 9 million.
+    proc = CourseProcess(reference.display, template, time=None, size=192)
+    time.sleep(2.0)
+    proc.proc.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    code = proc.proc.wait(timeout=30)
+    elapsed = time.monotonic() - sent
+    time.sleep(0.1)   # let the reader thread take the last stderr line
+    said = "".join(proc.stderr)
+    assert code == EXIT_INTERRUPTED and elapsed < 2.0, (code, elapsed, said)
+    assert "shadertoy-local course run: stopped by SIGTERM while the GPU was still busy" in said, said
 
 
 def test_move_camera_follows_main_js_targetto_axes():

@@ -15,8 +15,11 @@ from shadertoy_local.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
 COURSE = ROOT / "shaders" / "course"
-COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
+COURSE_JSON = ROOT / "tests" / "course_scenes" / "course-scenes.json"  # vendored (MIT): see its FROM.md
 TEMPLATE = ROOT / "tests" / "course_template"
+SHARED = ROOT.parent / "shared"  # the project's own copies, beside the checkout where it has them
+# Our completion of the template's TODO functions, and the note that says so (tests/course_template/FROM.md).
+TEMPLATE_OURS = {"FROM.md", "src/shaders/raymarcher.wgsl", "src/shaders/shapes.wgsl"}
 SCENES = sorted(COURSE.glob("*.toml"))
 SIZE = (160, 90)
 
@@ -36,10 +39,27 @@ def test_files_are_the_import_of_the_template(tmp_path):
         assert (COURSE / path.name).read_text() == path.read_text(), f"{path.name} differs from the import"
 
 
-@pytest.mark.skipif(not COURSE_JSON.is_file(), reason="the course's scene list is not beside this checkout")
 def test_the_json_transcription_imports_the_same(tmp_path):
     for path in import_course(COURSE_JSON, tmp_path):
         assert (COURSE / path.name).read_text() == path.read_text(), f"{path.name} differs from the import"
+
+
+@pytest.mark.skipif(not (SHARED / "specs" / "course-scenes.json").is_file(),
+                    reason="no ../shared/specs/course-scenes.json to compare the vendored copy with")
+def test_vendored_scene_list_is_the_projects():
+    assert COURSE_JSON.read_bytes() == (SHARED / "specs" / "course-scenes.json").read_bytes()
+
+
+@pytest.mark.skipif(not (SHARED / "course-template").is_dir(),
+                    reason="no ../shared/course-template to compare the vendored copy with")
+def test_vendored_template_is_the_projects_but_our_completion():
+    """tests/course_template is the template file for file, apart from the TODO functions we completed."""
+    def files(root: Path) -> dict[str, bytes]:
+        return {p.relative_to(root).as_posix(): p.read_bytes() for p in root.rglob("*") if p.is_file()}
+
+    ours, theirs = files(TEMPLATE), files(SHARED / "course-template")
+    assert sorted(ours) == sorted(theirs)
+    assert [name for name in ours if ours[name] != theirs[name]] == sorted(TEMPLATE_OURS)
 
 
 @pytest.mark.parametrize("scene", SCENES, ids=[p.stem for p in SCENES])

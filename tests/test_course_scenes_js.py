@@ -21,7 +21,7 @@ from shadertoy_local.course.scenes_js import (
 from shadertoy_local.errors import ProjectError
 
 TEMPLATE = Path(__file__).parent / "course_template"
-SPEC = Path(__file__).resolve().parents[2] / "shared" / "specs" / "course-scenes.json"
+SPEC = Path(__file__).parent / "course_scenes" / "course-scenes.json"  # vendored (MIT): see its FROM.md
 NODE = shutil.which("node")
 needs_node = pytest.mark.skipif(NODE is None, reason="Node.js is not installed")
 
@@ -150,7 +150,6 @@ def _spec_shape(raw: dict) -> TemplateShape:
                          keep(raw["animate_position"], 4), keep(raw["animate_rotation"], 4))
 
 
-@pytest.mark.skipif(not SPEC.is_file(), reason="../shared/specs/course-scenes.json is not beside this checkout")
 def test_python_reader_matches_the_transcription():
     spec = json.loads(SPEC.read_text(encoding="utf-8"))["scenes"]
     scenes = read_scenes(TEMPLATE, engine="python")

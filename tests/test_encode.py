@@ -20,7 +20,8 @@ def test_png_has_the_mode_a_plain_open_gives(tmp_path):
     finally:
         os.umask(mask)
     assert stat.S_IMODE(p.stat().st_mode) == 0o644
-    assert Image.open(p).size == (3, 2)
+    with Image.open(p) as image:
+        assert image.size == (3, 2)
     assert not [f for f in os.listdir(tmp_path) if f != "a.png"], "temporary files left behind"
 
 

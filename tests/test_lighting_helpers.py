@@ -5,30 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, gl_evaluate
 
 from shadertoy_local.sdf.trace import ray_box, ray_plane, ray_sphere
 
 W, H = 128, 80
 TOL = 2e-5  # relative to 1 + |value|; measured worst in each test's docstring
 
-SHADER = """#include <lighting.glsl>
-float map(vec3 p) { return length(p) - 1.0; }
-uniform highp sampler2D uA;
-uniform highp sampler2D uB;
-uniform highp sampler2D uC;
-uniform int uCase;
-vec4 evalCase(vec4 a, vec4 b, vec4 k)
-{
-%s
-    return vec4(0.0);
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    ivec2 c = ivec2(fragCoord);
-    fragColor = evalCase(texelFetch(uA, c, 0), texelFetch(uB, c, 0), texelFetch(uC, c, 0));
-}
-"""
+SHADER = case_shader("#include <lighting.glsl>\nfloat map(vec3 p) { return length(p) - 1.0; }",
+                     "vec4 a", "vec4 b", "vec4 k")
 
 
 def evaluate(ctx, expression: str, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:

@@ -17,35 +17,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, compile_in_both_versions, gl_evaluate
 
-from shadertoy_local import ShaderSource
-from shadertoy_local.renderer import compile_program
 from shadertoy_local.sdf import noise
-from shadertoy_local.source import assemble_pass
 
 W, H = 128, 80  # 10,240 inputs per case
 N = W * H
 TOL_NOISE = 1e-6  # measured worst 5.4e-7 (valueNoise 3D)
 TOL_FBM_ULPS = 2.0  # fbm limit: TOL_NOISE + this * 2^-24 * |p| * (fbm's Lipschitz bound); measured worst 0.43 of it
 
-SHADER = """#include <noise.glsl>
-uniform highp sampler2D uA;
-uniform highp sampler2D uB;
-uniform int uCase;
+SHADER = case_shader("""#include <noise.glsl>
 uint join(vec2 halves) { return (uint(halves.x) << 16u) | uint(halves.y); }
-vec4 split(uint h) { return vec4(float(h >> 16u), float(h & 65535u), 0.0, 0.0); }
-vec4 evalCase(vec4 a, vec4 b)
-{
-%s
-    return vec4(0.0);
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    ivec2 ij = ivec2(fragCoord);
-    fragColor = evalCase(texelFetch(uA, ij, 0), texelFetch(uB, ij, 0));
-}
-"""
+vec4 split(uint h) { return vec4(float(h >> 16u), float(h & 65535u), 0.0, 0.0); }""", "vec4 a", "vec4 b")
 
 
 RNG = np.random.default_rng(20261214)
@@ -344,5 +327,4 @@ def test_file_stands_alone(ctx):
     assert text.startswith("// ") and "#ifndef NOISE_GLSL\n#define NOISE_GLSL\n" in text
     assert text.rstrip().endswith("#endif")
     code = "#include <noise.glsl>\n#include <noise.glsl>\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(fbm(p)); }\n"
-    for version in ("300es", "330"):
-        compile_program(ctx, assemble_pass("image", ShaderSource(code), glsl_version=version)).release()
+    compile_in_both_versions(ctx, code)

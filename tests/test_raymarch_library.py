@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gl_eval import compile_in_both_versions
 
-from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
+from shadertoy_local import FrameState
 from shadertoy_local.headless import render
 from shadertoy_local.probe import probe_march
-from shadertoy_local.renderer import compile_program
 
 SHADERS = Path(__file__).resolve().parent.parent / "shaders"
 LIBRARY_FILES = sorted(str(p.relative_to(SHADERS)) for d in ("raymarch", "lighting")
@@ -59,8 +59,7 @@ def test_each_library_file_stands_alone(ctx, name):
     uses_map = name.startswith(("raymarch", "lighting"))
     user = "float map(vec3 p) { return length(p) - 1.0; }\n" if uses_map else ""
     code = f"#include <{name}>\n#include <{name}>\n{user}void mainImage(out vec4 c, in vec2 p) {{ c = vec4(1.0); }}\n"
-    for version in ("300es", "330"):
-        compile_program(ctx, assemble_image_pass(ShaderSource(code), glsl_version=version)).release()
+    compile_in_both_versions(ctx, code)
 
 
 def test_scene_renders_in_both_versions_and_agrees(ctx):

@@ -11,10 +11,10 @@ import pytest
 
 from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass
 from shadertoy_local.comparison import compare
+from shadertoy_local.generic_scene_renderer import GenericSceneRenderer
 from shadertoy_local.scene import compile_scene, load_scene, parse_scene_text
 from shadertoy_local.scene.generic import (
     SLOTS,
-    GenericSceneRenderer,
     euler_degrees,
     generic_shader,
     generic_uniforms,

@@ -20,7 +20,7 @@ from shadertoy_local.renderer import compile_program
 from shadertoy_local.scene import SceneError, compile_scene, load_scene, parse_scene_text, scene_distance
 
 ROOT = Path(__file__).resolve().parent.parent
-COURSE_JSON = ROOT.parent / "shared" / "specs" / "course-scenes.json"
+COURSE_JSON = ROOT / "tests" / "course_scenes" / "course-scenes.json"  # vendored (MIT): see its FROM.md
 
 ONE_SPHERE = """
 [camera]
@@ -215,14 +215,13 @@ def test_compiled_file_renders_like_the_scene_file(tmp_path):
     cli = [sys.executable, "-m", "shadertoy_local", "scene", "compile", str(path), "-o", str(out)]
     assert subprocess.run(cli, capture_output=True, text=True, timeout=120).returncode == 0
     again = subprocess.run(cli, capture_output=True, text=True, timeout=120)
-    assert again.returncode == 2 and "exists: add --force" in again.stderr
+    assert again.returncode == 2 and "already exists: pass --force" in again.stderr
     state = FrameState(size=(64, 36), time=0.9)
     a = render(str(path), state, target="rgba32f")
     b = render(str(out), state, target="rgba32f")
     assert np.isfinite(a).all() and np.array_equal(a, b)
 
 
-@pytest.mark.skipif(not COURSE_JSON.is_file(), reason="the course's scene list is not beside this checkout")
 def test_import_course_writes_a_scene_per_course_scene(tmp_path):
     written = import_course(COURSE_JSON, tmp_path)
     names = sorted(p.stem for p in written)

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, gl_evaluate
 from test_sdf_library import H, W, glsl_literal, nearest_sample_distance, random_points, zero_set_samples
 
 import shadertoy_local.sdf as sdf
@@ -139,19 +139,7 @@ def _mat_tie(p: np.ndarray, subtraction: bool = False) -> np.ndarray:
     return tie | (np.abs(a[:, 0] + b[:, 0]) < WALL) if subtraction else tie
 
 
-SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uA;
-uniform int uCase;
-vec4 evalCase(vec3 p)
-{
-%s
-    return vec4(0.0);
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    fragColor = evalCase(texelFetch(uA, ivec2(fragCoord), 0).xyz);
-}
-"""
+SHADER = case_shader("#include <sdf.glsl>", "vec3 p")
 
 
 @pytest.fixture(scope="module")

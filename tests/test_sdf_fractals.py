@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, gl_evaluate
 
 import shadertoy_local.sdf as sdf
 from shadertoy_local.metrics import holes_pct
@@ -171,19 +171,7 @@ def special_points() -> np.ndarray:
     return np.array(pts, np.float32)
 
 
-SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uA;
-uniform int uCase;
-vec4 evalCase(vec3 p)
-{
-%s
-    return vec4(0.0);
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    fragColor = evalCase(texelFetch(uA, ivec2(fragCoord), 0).xyz);
-}
-"""
+SHADER = case_shader("#include <sdf.glsl>", "vec3 p")
 EXPRESSIONS = {"bulb": "vec4(sdMandelbulb(p), mandelbulbTrap(p), mod(p.x, 1.0), 1.0)",
                "apollonian": "vec4(sdApollonian(p), apollonianTrap(p), mod(p.x, 1.0), 1.0)"}
 

@@ -17,11 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, compile_in_both_versions, gl_evaluate
 
 import shadertoy_local.sdf as sdf
-from shadertoy_local import ShaderSource, assemble_image_pass
-from shadertoy_local.renderer import compile_program
 
 W, H = 128, 80  # 10,240 points
 TOL = 1e-6
@@ -103,20 +101,7 @@ def twin(name: str, args: tuple, kind: str, p: np.ndarray) -> np.ndarray:
     return fn(p, *args)
 
 
-SHADER = """#include <sdf.glsl>
-uniform highp sampler2D uA;
-uniform int uCase;
-float evalCase(vec3 p)
-{
-%s
-    return 0.0;
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    vec3 p = texelFetch(uA, ivec2(fragCoord), 0).xyz;
-    fragColor = vec4(evalCase(p), 0.0, 0.0, 1.0);
-}
-"""
+SHADER = case_shader("#include <sdf.glsl>", "vec3 p", returns="float")
 
 def random_points(n: int, seed: int = 20261213) -> np.ndarray:
     rng = np.random.default_rng(seed)
@@ -321,5 +306,4 @@ def test_each_file_stands_alone(ctx, name):
     assert f"#ifndef {guard}\n#define {guard}\n" in text and text.rstrip().endswith("#endif"), name
     assert f'#include "sdf/{name}"' in (SDF_DIR.parent / "sdf.glsl").read_text(), f"{name} is not in sdf.glsl"
     code = f"#include <sdf/{name}>\n#include <sdf/{name}>\nvoid mainImage(out vec4 c, in vec2 p) {{ c = vec4(1.0); }}\n"
-    for version in ("300es", "330"):
-        compile_program(ctx, assemble_image_pass(ShaderSource(code), glsl_version=version)).release()
+    compile_in_both_versions(ctx, code)

@@ -18,12 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from gl_eval import gl_evaluate
+from gl_eval import case_shader, compile_in_both_versions, gl_evaluate
 
-from shadertoy_local import FrameState, ShaderSource
-from shadertoy_local.renderer import compile_program
+from shadertoy_local import FrameState
 from shadertoy_local.sdf import camera, quat, sdBox
-from shadertoy_local.source import assemble_pass
 
 W, H = 128, 80  # 10,240 inputs per case
 N = W * H
@@ -31,22 +29,7 @@ TOL = 1e-6  # times the case's scale; measured worst 2.5e-7 (qRotate)
 TOL_RAY = 1e-6  # ray directions at every pixel; measured worst 1.8e-7
 TOL_ORTHO = 1e-6  # |ca^T ca - I| of the GLSL's setCamera; measured worst 5.2e-7 (|det + 1| 4.7e-7, limit 3e-6)
 
-SHADER = """#include <quat.glsl>
-#include <camera.glsl>
-uniform highp sampler2D uA;
-uniform highp sampler2D uB;
-uniform int uCase;
-vec4 evalCase(vec4 a, vec4 b)
-{
-%s
-    return vec4(0.0);
-}
-void mainImage(out vec4 fragColor, in vec2 fragCoord)
-{
-    ivec2 ij = ivec2(fragCoord);
-    fragColor = evalCase(texelFetch(uA, ij, 0), texelFetch(uB, ij, 0));
-}
-"""
+SHADER = case_shader("#include <quat.glsl>\n#include <camera.glsl>", "vec4 a", "vec4 b")
 
 
 RNG = np.random.default_rng(20261215)
@@ -421,5 +404,4 @@ def test_file_stands_alone(ctx, name, call):
     assert text.startswith("// ") and f"#ifndef {guard}\n#define {guard}\n" in text and text.rstrip().endswith("#endif")
     code = (f"#include <{name}.glsl>\n#include <{name}.glsl>\n"
             f"void mainImage(out vec4 c, in vec2 p) {{ c = vec4({call}, 1.0); }}\n")
-    for version in ("300es", "330"):
-        compile_program(ctx, assemble_pass("image", ShaderSource(code), glsl_version=version)).release()
+    compile_in_both_versions(ctx, code)

@@ -3,11 +3,12 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
@@ -83,9 +84,16 @@ def compare_scenes(template: TemplateRenderer, scenes: Sequence[TemplateScene], 
     return out
 
 
-def write_report(results: Sequence[SceneComparison], out_dir: Path, meta: dict[str, object]) -> Path:
-    """Side-by-side PNGs (template | ours | amplified difference) per scene and a summary.json; returns the json."""
-    from PIL import Image
+def report_files(scenes: Sequence[TemplateScene], out_dir: Path) -> list[Path]:
+    """The files write_report writes for these scenes: <scene>.png each, then summary.json."""
+    return [out_dir / f"{slug(scene.name)}.png" for scene in scenes] + [out_dir / "summary.json"]
+
+
+def write_report(results: Sequence[SceneComparison], out_dir: Path, meta: dict[str, object], *,
+                 replace: bool = True) -> Path:
+    """Side-by-side PNGs (template | ours | amplified difference) per scene and a summary.json; returns the json.
+    Each is written whole through a temporary file; `replace=False` never replaces an existing one."""
+    from ..encode import atomic_write, save_png
 
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -93,11 +101,16 @@ def write_report(results: Sequence[SceneComparison], out_dir: Path, meta: dict[s
         diff = diff_image(r.template, r.ours)
         side = np.concatenate([r.template, r.ours, diff[..., :3]], axis=1)
         path = out_dir / f"{slug(r.name)}.png"
-        Image.fromarray(side).save(path)
+        atomic_write(path, functools.partial(save_png, rgba=side), replace=replace)
         rows.append({"scene": r.name, "animated": r.animated, "psnr_db": None if np.isinf(r.psnr) else r.psnr,
                      "threshold_db": r.threshold, "passed": r.passed, "image": path.name})
     summary = out_dir / "summary.json"
-    summary.write_text(json.dumps({**meta, "scenes": rows}, indent=1) + "\n", encoding="utf-8")
+    data = (json.dumps({**meta, "scenes": rows}, indent=1) + "\n").encode("utf-8")
+
+    def write(f: IO[bytes]) -> None:
+        f.write(data)
+
+    atomic_write(summary, write, replace=replace)
     return summary
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import re
-import signal
 import sys
 import time as _time
 from pathlib import Path
@@ -30,6 +29,7 @@ from ..diagnostics import Diagnostic
 from ..errors import ProjectError, ShaderCompileError, ShadertoyLocalError
 from ..events import EventStream, Messages, diagnostics_json
 from ..watch import DependencyWatcher
+from ..watchdog import Watchdog
 from .gpu import MODULE_FILES, CourseError, TemplateRenderer
 from .host import THREAD_COUNT, Camera
 from .scenes_js import ENGINES, TemplateScene, read_scenes
@@ -298,24 +298,27 @@ class CourseWindow:
         self.program = ctx.program(vertex_shader=_VERTEX, fragment_shader=_FRAGMENT)
         self.vao = ctx.vertex_array(self.program, [])
         glfw.set_key_callback(self.window, self._on_key)
-        previous = {sig: signal.signal(sig, self._on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-        watcher = DependencyWatcher(self._on_files_changed, force_polling=self.force_polling,
-                                    on_notice=self.messages.say)
-        try:
-            adapter = self.renderer.adapter_name if self.renderer else "none (the WGSL did not compile)"
-            self.messages.say(f"shadertoy-local course run: {self.template_dir} ({self.size}x{self.size}, {adapter}; "
-                     f"watching files: {watcher.mode})\n{CONTROLS}")
-            self.events.emit("start", template=str(self.template_dir), scene=self.scene_name,
-                             scenes=[s.name for s in self.scenes], width=self.size, height=self.size,
-                             adapter=adapter, watcher=watcher.mode, window_id=self._native_id())
-            self._announce_load(list(self.wgsl_paths), True)
-            watcher.set_files([*self.wgsl_paths, self.scenes_path])
-            self._start = self._moved_at = _time.perf_counter()   # iTime 0 at the first frame
-            self._loop()
-        finally:
-            watcher.close()
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+        # Signals close the window, as in `run`; one that comes while a render keeps the main thread busy (a slow
+        # ray march on lavapipe) ends the process a second later (the watchdog). No frame limit: no GL passes here.
+        watchdog = Watchdog("shadertoy-local course run", err=self.err)
+        watchdog.on_stop = self._on_signal
+        with watchdog:
+            watcher = DependencyWatcher(self._on_files_changed, force_polling=self.force_polling,
+                                        on_notice=self.messages.say)
+            try:
+                adapter = self.renderer.adapter_name if self.renderer else "none (the WGSL did not compile)"
+                self.messages.say(f"shadertoy-local course run: {self.template_dir} ({self.size}x{self.size}, "
+                                  f"{adapter}; watching files: {watcher.mode})\n{CONTROLS}")
+                self.events.emit("start", template=str(self.template_dir), scene=self.scene_name,
+                                 scenes=[s.name for s in self.scenes], width=self.size, height=self.size,
+                                 adapter=adapter, watcher=watcher.mode, window_id=self._native_id())
+                self._announce_load(list(self.wgsl_paths), True)
+                watcher.set_files([*self.wgsl_paths, self.scenes_path])
+                self._start = self._moved_at = _time.perf_counter()   # iTime 0 at the first frame
+                self._loop()
+                watchdog.answered()   # the loop ended: what follows is cleanup, never a forced stop
+            finally:
+                watcher.close()
         self.events.emit("quit", frames=self.frames_drawn)
         return 0
 
@@ -325,7 +328,7 @@ class CourseWindow:
         except Exception:  # not X11 (Wayland, macOS, Windows)
             return None
 
-    def _on_signal(self, signum: int, frame: Any) -> None:
+    def _on_signal(self, signum: int) -> None:
         self.glfw.set_window_should_close(self.window, True)
 
     def _on_files_changed(self) -> None:

@@ -7,7 +7,11 @@ shape type. The floor, shadows, AO, outline, point lights and the march settings
 glsl.py's (same sky, sun, shadow, AO, ambient, far plane, outline and gamma), so for the same scene the generic and
 the compiled images agree; only the specialisation differs.
 
+This module makes text and values only (generic_source, generic_uniforms); the GL side, GenericSceneRenderer,
+lives in shadertoy_local/generic_scene_renderer.py with the renderer:
+
     >>> from shadertoy_local.scene import load_scene  # doctest: +SKIP
+    >>> from shadertoy_local.generic_scene_renderer import GenericSceneRenderer  # doctest: +SKIP
     >>> renderer = GenericSceneRenderer(ctx)  # doctest: +SKIP
     >>> renderer.set_scene(load_scene("union.toml"))  # doctest: +SKIP
     >>> image = renderer.render(FrameState(size=(320, 180), time=1.0))  # doctest: +SKIP
@@ -33,10 +37,6 @@ from .glsl import FAR, normalize
 from .model import OPS, Scene, SceneObject
 
 if TYPE_CHECKING:
-    import moderngl
-
-    from ..frame import FrameState
-    from ..renderer import Target
     from ..source import AssembledSource
 
 SLOTS = 20                                   # per shape type, as in the course template
@@ -384,47 +384,3 @@ def generic_source(glsl_version: str = "300es", defines: tuple[tuple[str, str], 
     return assemble_image_pass(ShaderSource(generic_shader(defines), "generic scene shader", bundled_shader_dir()),
                                glsl_version=glsl_version)
 
-
-def apply_uniforms(program: moderngl.Program, values: dict[str, Any]) -> None:
-    """Write generic_uniforms' values into the program (uniforms the driver optimised out are skipped)."""
-    from ..renderer import set_uniform
-
-    for name, value in values.items():
-        set_uniform(program, name, value)
-
-
-class GenericSceneRenderer:
-    """The generic shader compiled once per set of [defines]; set_scene() loads a scene's uniforms (compiling again
-    only when its defines differ from the last scene's), then draw/render as ImageRenderer (which sets only the
-    Shadertoy uniforms, so the scene's stay as loaded)."""
-
-    def __init__(self, ctx: moderngl.Context, source: AssembledSource | None = None) -> None:
-        from ..renderer import ImageRenderer
-
-        self.ctx = ctx
-        self.fixed_source = source is not None
-        self.defines: tuple[tuple[str, str], ...] = ()
-        self.image = ImageRenderer(ctx, source or generic_source())
-        self.program = self.image.program
-
-    def set_scene(self, scene: Scene) -> None:
-        values = generic_uniforms(scene)      # first: a scene the shader cannot hold is refused before any compile
-        if scene.defines != self.defines:
-            if self.fixed_source:
-                raise ValueError(f"{scene.name}: the scene's [defines] need the generic shader compiled with them")
-            from ..renderer import ImageRenderer
-
-            self.image.release()
-            self.image = ImageRenderer(self.ctx, generic_source(defines=scene.defines))
-            self.program = self.image.program
-            self.defines = scene.defines
-        apply_uniforms(self.program, values)
-
-    def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
-        return self.image.draw(state, target)
-
-    def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
-        return self.image.render(state, target)
-
-    def release(self) -> None:
-        self.image.release()

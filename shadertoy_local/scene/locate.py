@@ -1,6 +1,6 @@
 """Lines and columns of fields in a scene file, so an error can say `file:line` (and carry the column for
-editors). tomllib and json give values only; this scans the text for where each table, array-of-tables entry and
-key starts.
+editors). tomllib and json give values only: TOML texts are scanned by the package's one TOML locator
+(shadertoy_local.tomlpos, shared with manifests), JSON texts here, filling the same Locator.
 
 A field path is a tuple like ("objects", 2, "shape"). where() returns the (line, column) of the deepest part of
 the path it can find (the key, else its table, else line 1, column 1); line_of() its line."""
@@ -8,52 +8,12 @@ the path it can find (the key, else its table, else line 1, column 1); line_of()
 from __future__ import annotations
 
 import json
-import re
 
-Path = tuple[str | int, ...]
+from ..tomlpos import FieldPath, Locator, toml_locator
 
-_TABLE = re.compile(r"^\s*\[(\[)?\s*([A-Za-z0-9_.\-\" ]+?)\s*\]\]?\s*(?:#.*)?$")
-_KEY = re.compile(r"^\s*([A-Za-z0-9_\-]+|\"[^\"]*\")\s*=")
+__all__ = ["Locator", "Path", "json_locator", "toml_locator"]
 
-
-class Locator:
-    def __init__(self, lines: dict[Path, tuple[int, int]]) -> None:
-        self.lines = lines
-
-    def where(self, path: Path) -> tuple[int, int]:
-        for end in range(len(path), 0, -1):
-            if path[:end] in self.lines:
-                return self.lines[path[:end]]
-        return 1, 1
-
-    def line_of(self, path: Path) -> int:
-        return self.where(path)[0]
-
-
-def toml_locator(text: str) -> Locator:
-    lines: dict[Path, tuple[int, int]] = {}
-    table: Path = ()
-    counts: dict[Path, int] = {}
-    for number, line in enumerate(text.splitlines(), 1):
-        m = _TABLE.match(line)
-        if m:
-            keys: Path = tuple(k.strip().strip('"') for k in m[2].split("."))
-            if m[1]:  # [[array]]: the next entry
-                index = counts.get(keys, 0)
-                counts[keys] = index + 1
-                table = (*keys, index)
-            else:
-                table = keys
-            lines.setdefault(table, (number, len(line) - len(line.lstrip()) + 1))
-            continue
-        k = _KEY.match(line)
-        if k:
-            key = k[1].strip('"')
-            lines.setdefault((*table, key), (number, k.start(1) + 1))
-            # keys of an inline table on the same line: { amplitude = [...], speed = 1 }
-            for inner in re.finditer(r"[{,]\s*([A-Za-z0-9_\-]+)\s*=", line[k.end():]):
-                lines.setdefault((*table, key, inner[1]), (number, k.end() + inner.start(1) + 1))
-    return Locator(lines)
+Path = FieldPath
 
 
 def json_locator(text: str) -> Locator:

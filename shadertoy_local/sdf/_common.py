@@ -29,6 +29,15 @@ def vec(v: Vec, dim: int) -> Array:
     return arr
 
 
+def last_axis(a: ArrayLike, n: int, what: str) -> Array:
+    """a as float64 with n numbers on the last axis (any leading shape, e.g. one vector or a grid of them);
+    raises ValueError naming `what` and the shape otherwise."""
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != n:
+        raise ValueError(f"expected {what} with {n} numbers on the last axis, got shape {arr.shape!r}")
+    return arr
+
+
 def length(v: Array) -> Array:
     """Euclidean length along the last axis."""
     return np.sqrt(np.sum(v * v, axis=-1))

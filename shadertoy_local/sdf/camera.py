@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike
+from ._common import Array, ArrayLike, last_axis
 
 # The GLSL's #ifndef defaults (radians): angles while the mouse was never pressed, and the largest |pitch|.
 CAMERA_ORBIT_YAW = 0.0
@@ -26,13 +26,6 @@ CAMERA_ORBIT_PITCH = 0.3
 CAMERA_ORBIT_MAX_PITCH = 1.45
 
 _POLE_SINE = 1e-5  # below this sine of the angle between forward and up, setCamera uses its fallback right vector
-
-
-def _last(a: ArrayLike, n: int, what: str) -> Array:
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0 or arr.shape[-1] != n:
-        raise ValueError(f"expected {what} with {n} numbers on the last axis, got shape {arr.shape!r}")
-    return arr
 
 
 def _norm(v: Array) -> Array:
@@ -44,7 +37,7 @@ def setCamera(ro: ArrayLike, ta: ArrayLike, cr: ArrayLike = 0.0) -> Array:
 
     Columns: right, up, forward. Looking straight along the rolled up vector (e.g. straight down with cr = 0),
     the right vector is the one the camera has just before, coming from the -z side; ta == ro looks along +z."""
-    eye, target = _last(ro, 3, "eye positions"), _last(ta, 3, "targets")
+    eye, target = last_axis(ro, 3, "eye positions"), last_axis(ta, 3, "targets")
     roll = np.asarray(cr, dtype=np.float64)
     shape = np.broadcast_shapes(eye.shape, target.shape, roll.shape + (3,))
     fwd = np.broadcast_to(target - eye, shape)
@@ -68,8 +61,8 @@ def rayDirection(ca: ArrayLike, fragCoord: ArrayLike, res: ArrayLike, fl: float)
     cam = np.asarray(ca, dtype=np.float64)
     if cam.shape[-2:] != (3, 3):
         raise ValueError(f"expected camera matrices of shape (..., 3, 3), got shape {cam.shape!r}")
-    fc = _last(fragCoord, 2, "fragCoords")
-    size = _last(res, 2, "resolutions (width, height)")
+    fc = last_axis(fragCoord, 2, "fragCoords")
+    size = last_axis(res, 2, "resolutions (width, height)")
     uv = (2.0 * fc - size) / size[..., 1:]
     local = np.concatenate([uv, np.full(uv.shape[:-1] + (1,), float(fl))], axis=-1)
     rd = np.einsum("...ij,...j->...i", cam, local)
@@ -78,13 +71,13 @@ def rayDirection(ca: ArrayLike, fragCoord: ArrayLike, res: ArrayLike, fl: float)
 
 def cameraPixelAngle(res: ArrayLike, fl: float) -> Array:
     """Angle between neighbouring rays at the image centre: 2 / (fl * res.y)."""
-    return np.asarray(2.0 / (fl * _last(res, 2, "resolutions (width, height)")[..., 1]))
+    return np.asarray(2.0 / (fl * last_axis(res, 2, "resolutions (width, height)")[..., 1]))
 
 
 def orbitAngles(mouse: ArrayLike, res: ArrayLike) -> Array:
     """(yaw, pitch) in radians from iMouse (..., 4): the defaults while it is all zero, pitch clamped."""
-    m = _last(mouse, 4, "iMouse values")
-    size = _last(res, 2, "resolutions (width, height)")
+    m = last_axis(mouse, 4, "iMouse values")
+    size = last_axis(res, 2, "resolutions (width, height)")
     dragged = (2.0 * np.pi, np.pi) * (m[..., :2] / size - 0.5)
     never_pressed = np.all(m == 0.0, axis=-1, keepdims=True)
     a = np.where(never_pressed, (CAMERA_ORBIT_YAW, CAMERA_ORBIT_PITCH), dragged)
@@ -93,8 +86,8 @@ def orbitAngles(mouse: ArrayLike, res: ArrayLike) -> Array:
 
 def orbitPosition(ta: ArrayLike, dist: ArrayLike, angles: ArrayLike) -> Array:
     """The eye at distance dist from ta in the direction (yaw about +y, pitch); (0, 0) is on the -z side."""
-    target = _last(ta, 3, "targets")
-    ang = _last(angles, 2, "(yaw, pitch) angles")
+    target = last_axis(ta, 3, "targets")
+    ang = last_axis(angles, 2, "(yaw, pitch) angles")
     yaw, pitch = ang[..., 0], ang[..., 1]
     d = np.asarray(dist, dtype=np.float64)[..., None]
     direction = np.stack([np.sin(yaw) * np.cos(pitch), np.sin(pitch), -np.cos(yaw) * np.cos(pitch)], axis=-1)

@@ -17,23 +17,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike
-
-
-def _last(a: ArrayLike, n: int, what: str) -> Array:
-    """a as float64 with n numbers on the last axis; raises ValueError naming the shape otherwise."""
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0 or arr.shape[-1] != n:
-        raise ValueError(f"expected {what} with {n} numbers on the last axis, got shape {arr.shape!r}")
-    return arr
+from ._common import Array, ArrayLike, last_axis
 
 
 def _quat(q: ArrayLike) -> Array:
-    return _last(q, 4, "quaternions (x, y, z, w)")
+    return last_axis(q, 4, "quaternions (x, y, z, w)")
 
 
 def _vec3(v: ArrayLike) -> Array:
-    return _last(v, 3, "3D vectors")
+    return last_axis(v, 3, "3D vectors")
 
 
 def _dot(a: Array, b: Array) -> Array:
