@@ -1,5 +1,5 @@
 """Speed against error on the benchmark scenes: the library's defaults, the classic baseline and a sweep of the
-hit threshold and over-relaxation, per scene, with shadertoy_local.accuracy (each scene file against its float64
+hit threshold and over-relaxation, per scene, with shadertoy_local.measure.accuracy (each scene file against its float64
 twin; .glsl shaders against themselves at extreme settings). Writes each scene's report.md, results.csv/json and
 pareto.png under --out, prints a summary table, and the averages of the defaults against the classic baseline.
 
@@ -36,9 +36,9 @@ def library_defaults() -> dict[str, str]:
 
 
 def main() -> int:
-    from shadertoy_local.accuracy import CLASSIC, config_label, parse_sweep, run_accuracy, write_outputs
     from shadertoy_local.cli import parse_size
-    from shadertoy_local.context import headless_context
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.measure.accuracy import CLASSIC, config_label, parse_sweep, run_accuracy, write_outputs
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=parse_size, default=(320, 180))

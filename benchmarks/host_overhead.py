@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from shadertoy_local.testing import start_xvfb
+from shadertoy_local.testing.windows import start_xvfb
 
 SHADER = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, fract(iTime), 1.0); }\n"
 

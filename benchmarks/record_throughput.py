@@ -4,7 +4,7 @@
                                            [--outputs mp4,png] [--repeats 1] [--skip-wgpu] [--json]
 
 Per (shader, size, output) it times, one after the other in the same process:
-  candidate  shadertoy_local.record.record (ring of pixel buffers, encoder thread);
+  candidate  shadertoy_local.output.record.record (ring of pixel buffers, encoder thread);
   (a)        render + synchronous readback into a preallocated array, no encoding (the upper bound);
   (b)        a naive loop in one thread: draw, fbo.read(), flip, write with the same writer (open_writer);
   (c)        wgpu-shadertoy's offscreen snapshot per frame, written with the same writer;
@@ -35,12 +35,12 @@ import numpy as np
 
 import shadertoy_local as st
 from shadertoy_local.cli import parse_size
-from shadertoy_local.context import choose_glsl_version
-from shadertoy_local.headless import as_project, default_demo_path
-from shadertoy_local.multipass import ProjectRenderer
-from shadertoy_local.project import Project
-from shadertoy_local.record import RecordOptions, record
-from shadertoy_local.video import open_writer
+from shadertoy_local.gl.context import choose_glsl_version
+from shadertoy_local.gl.renderer import ProjectRenderer
+from shadertoy_local.output.headless import as_project, default_demo_path
+from shadertoy_local.output.record import RecordOptions, record
+from shadertoy_local.output.video import open_writer
+from shadertoy_local.project.model import Project
 
 FPS = 60.0
 POOL_BYTES = 512 * 2**20  # at most this much of (a)'s frames is kept for the encode-only timing
@@ -115,7 +115,7 @@ def options_for(size: tuple[int, int], frames: int) -> RecordOptions:
 
 def demo_source_expanded() -> str:
     """The default demo with its #includes expanded (wgpu-shadertoy knows no includes)."""
-    from shadertoy_local.source import ShaderSource, expand_includes
+    from shadertoy_local.source.assembly import ShaderSource, expand_includes
 
     return expand_includes(ShaderSource.from_file(default_demo_path()))
 
@@ -430,7 +430,7 @@ def print_report(result: dict[str, Any]) -> None:
     print("outputs: mp4 = open_writer defaults (libx264, yuv420p, x264's default preset/crf); png = PNG sequence "
           "(open_writer, Pillow defaults). fps = frames / (first frame drawn .. file closed); compile and writer "
           f"setup excluded; iTime = k/{result['fps_timebase']:g}; best of {result['repeats']} run(s).")
-    print("methods: cand = shadertoy_local.record.record; (a) render + readback only; (b) naive one-thread "
+    print("methods: cand = shadertoy_local.output.record.record; (a) render + readback only; (b) naive one-thread "
           "draw/read/flip/write; (c) wgpu-shadertoy snapshot + same writer; enc = writer alone on (a)'s frames")
 
     def fps(row: dict[str, Any], key: str) -> str:

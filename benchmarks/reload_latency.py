@@ -20,8 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from shadertoy_local.headless import default_demo_path
-from shadertoy_local.testing import LiveProcess, start_xvfb
+from shadertoy_local.output.headless import default_demo_path
+from shadertoy_local.testing.windows import LiveProcess, start_xvfb
 
 SMALL = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.5, 1.0); }\n"
 

@@ -20,7 +20,7 @@ os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")  # NVIDIA's on-disk cache
 
 import shadertoy_local as st  # noqa: E402
 from shadertoy_local.cli import parse_size  # noqa: E402
-from shadertoy_local.headless import default_demo_path  # noqa: E402
+from shadertoy_local.output.headless import default_demo_path  # noqa: E402
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -43,13 +43,13 @@ os.environ.setdefault("__GL_SHADER_DISK_CACHE", "0")  # NVIDIA's on-disk cache
 
 import shadertoy_local as st  # noqa: E402
 from shadertoy_local.cli import parse_size  # noqa: E402
-from shadertoy_local.comparison import compare  # noqa: E402
-from shadertoy_local.context import choose_glsl_version  # noqa: E402
 from shadertoy_local.course.convert import scene_toml, scenes_from_json, slug  # noqa: E402
-from shadertoy_local.generic_scene_renderer import apply_uniforms  # noqa: E402
+from shadertoy_local.gl.context import choose_glsl_version  # noqa: E402
+from shadertoy_local.gl.generic_scene import apply_uniforms  # noqa: E402
+from shadertoy_local.output.comparison import compare  # noqa: E402
 from shadertoy_local.scene import SceneError, compile_scene, load_scene, parse_scene_text  # noqa: E402
 from shadertoy_local.scene.generic import generic_shader, generic_uniforms  # noqa: E402
-from shadertoy_local.source import bundled_shader_dir  # noqa: E402
+from shadertoy_local.source.assembly import bundled_shader_dir  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PSNR_TIME = 1.0

@@ -2,10 +2,10 @@
 
     python benchmarks/watchdog_cost.py [--sizes 1920x1080,640x360] [--frames 240] [--repeats 2] [--json]
 
-The watchdog (shadertoy_local/watchdog.py) makes the main thread wait for the GPU after each pass through a
+The watchdog (shadertoy_local/gl/watchdog.py) makes the main thread wait for the GPU after each pass through a
 GIL-releasing glFinish, so that a frame over --frame-timeout or an unanswered Ctrl-C can end the process; with it,
 record's ring of pixel buffers shrinks to one frame in flight. This measures, side by side in one process, per
-(shader, size), the frames per second of record's frame loop (shadertoy_local.record.FrameSource: draw, readback
+(shader, size), the frames per second of record's frame loop (shadertoy_local.output.record.FrameSource: draw, readback
 into a pixel buffer, copy into an array; no encoding, which runs in its own thread and is measured by
 record_throughput.py):
   free     no watchdog: no waits between passes, three readbacks in flight (the loop before the watchdog);
@@ -26,12 +26,12 @@ from pathlib import Path
 
 import shadertoy_local as st
 from shadertoy_local.cli import parse_size
-from shadertoy_local.context import choose_glsl_version
-from shadertoy_local.headless import as_project, default_demo_path
-from shadertoy_local.multipass import ProjectRenderer
-from shadertoy_local.project import Project
-from shadertoy_local.record import FrameSource, RecordOptions
-from shadertoy_local.watchdog import DEFAULT_FRAME_TIMEOUT_S, Watchdog
+from shadertoy_local.gl.context import choose_glsl_version
+from shadertoy_local.gl.renderer import ProjectRenderer
+from shadertoy_local.gl.watchdog import DEFAULT_FRAME_TIMEOUT_S, Watchdog
+from shadertoy_local.output.headless import as_project, default_demo_path
+from shadertoy_local.output.record import FrameSource, RecordOptions
+from shadertoy_local.project.model import Project
 
 ROOT = Path(__file__).resolve().parent.parent
 CHEAP = """// a gradient that moves with iTime: almost no shading work, so readback dominates

@@ -12,8 +12,8 @@ import argparse
 from pathlib import Path
 
 import shadertoy_local as st
-from shadertoy_local.encode import write_png
-from shadertoy_local.headless import run_to_frame
+from shadertoy_local.output.files import write_png
+from shadertoy_local.output.headless import run_to_frame
 
 TRAIL = """
 void mainImage(out vec4 fragColor, in vec2 fragCoord) {

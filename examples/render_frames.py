@@ -11,8 +11,8 @@ import argparse
 from pathlib import Path
 
 import shadertoy_local as st
-from shadertoy_local.encode import write_png
-from shadertoy_local.headless import default_demo_path
+from shadertoy_local.output.files import write_png
+from shadertoy_local.output.headless import default_demo_path
 
 
 def main() -> None:

@@ -22,9 +22,9 @@ START, END = "<!-- course-gallery -->", "<!-- /course-gallery -->"
 def main() -> int:
     sys.path.insert(0, str(ROOT))
     from shadertoy_local import FrameState
-    from shadertoy_local.context import headless_context
-    from shadertoy_local.encode import write_png
-    from shadertoy_local.headless import render
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.output.files import write_png
+    from shadertoy_local.output.headless import render
     from shadertoy_local.scene import load_scene
 
     ctx = headless_context()

@@ -10,9 +10,7 @@ Example:
 
 __version__ = "0.1.0"
 
-from .comparison import ComparisonResult, compare
-from .diagnostics import Diagnostic
-from .errors import (
+from shadertoy_local.errors import (
     ContextError,
     IncludeError,
     OutputError,
@@ -23,13 +21,15 @@ from .errors import (
     UsageError,
     UsageTypeError,
 )
-from .frame import FrameState
-from .headless import render
-from .loaders import load_project
-from .multipass import ImageRenderer, ProjectRenderer
-from .project import Input, Pass, Project, Sampler
-from .record import RecordOptions, iter_frames, record
-from .source import ShaderSource, assemble_image_pass
+from shadertoy_local.frame import FrameState
+from shadertoy_local.gl.renderer import ImageRenderer, ProjectRenderer
+from shadertoy_local.output.comparison import ComparisonResult, compare
+from shadertoy_local.output.headless import render
+from shadertoy_local.output.record import RecordOptions, iter_frames, record
+from shadertoy_local.project.loaders import load_project
+from shadertoy_local.project.model import Input, Pass, Project, Sampler
+from shadertoy_local.source.assembly import ShaderSource, assemble_image_pass
+from shadertoy_local.source.diagnostics import Diagnostic
 
 __all__ = [
     "ComparisonResult",
@@ -61,4 +61,4 @@ __all__ = [
     "render",
 ]
 
-from .context import headless_context  # noqa: E402
+from shadertoy_local.gl.context import headless_context  # noqa: E402

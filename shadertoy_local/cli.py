@@ -1,7 +1,7 @@
 """Command line: parse, call, turn errors into one clear message and an exit code.
 
 Exit codes: 0 success; 1 the shader did not compile or link (diagnostics on stderr); 2 usage or input error;
-3 a frame ran longer than --frame-timeout; 130 stopped by Ctrl-C or SIGTERM (see shadertoy_local.watchdog).
+3 a frame ran longer than --frame-timeout; 130 stopped by Ctrl-C or SIGTERM (see shadertoy_local.gl.watchdog).
 """
 
 from __future__ import annotations
@@ -15,17 +15,20 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, NoReturn
 
-from . import __version__
-from .errors import IncludeError, ProjectError, ShaderCompileError, ShadertoyLocalError
+from shadertoy_local import __version__
+from shadertoy_local.errors import IncludeError, ProjectError, ShaderCompileError, ShadertoyLocalError
 
 if TYPE_CHECKING:
-    from .build import BuildOptions
-    from .course.scenes_js import TemplateScene
-    from .input import KeyTimeline, MouseTimeline
-    from .project import Project
-    from .renderer import Target
+    from shadertoy_local.course.scenes_js import TemplateScene
+    from shadertoy_local.gl.build import BuildOptions
+    from shadertoy_local.gl.program import Target
+    from shadertoy_local.input import KeyTimeline, MouseTimeline
+    from shadertoy_local.project.model import Project
 
-from .validate import FLOAT32_MAX, INT32_MAX  # what iFrame (int) and a float uniform (iTime, ...) can hold
+from shadertoy_local.validate import (  # what iFrame (int) and a float uniform (iTime, ...) can hold
+    FLOAT32_MAX,
+    INT32_MAX,
+)
 
 EXIT_OK, EXIT_COMPILE, EXIT_USAGE = 0, 1, 2
 
@@ -169,7 +172,7 @@ _screenshot_dir = _folder("screenshot")
 
 
 def _keys(text: str) -> KeyTimeline:
-    from .input import KeyTimeline
+    from shadertoy_local.input import KeyTimeline
 
     try:
         return KeyTimeline.parse(text)
@@ -178,7 +181,7 @@ def _keys(text: str) -> KeyTimeline:
 
 
 def _mouse_timeline(text: str) -> MouseTimeline:
-    from .input import MouseTimeline
+    from shadertoy_local.input import MouseTimeline
 
     try:
         return MouseTimeline.parse(text)
@@ -194,7 +197,7 @@ def _frame_range(text: str) -> tuple[int, int]:
 
 
 def _define(text: str) -> tuple[str, str]:
-    from .source import parse_define
+    from shadertoy_local.source.assembly import parse_define
 
     try:
         return parse_define(text)
@@ -220,7 +223,7 @@ def _frame_timeout(text: str) -> float:
 
 
 def _frame_timeout_option(parser: argparse.ArgumentParser) -> None:
-    from .watchdog import DEFAULT_FRAME_TIMEOUT_S, EXIT_TIMEOUT
+    from shadertoy_local.gl.watchdog import DEFAULT_FRAME_TIMEOUT_S, EXIT_TIMEOUT
 
     parser.add_argument("--frame-timeout", type=_frame_timeout, default=DEFAULT_FRAME_TIMEOUT_S, metavar="SECONDS",
                         help=f"stop with exit code {EXIT_TIMEOUT} when one pass of a frame keeps the GPU busy longer "
@@ -254,7 +257,7 @@ def add_build_options(parser: argparse.ArgumentParser, *, time_wrap: bool = True
 
 def build_options(args: argparse.Namespace) -> BuildOptions:
     """The BuildOptions the flags of add_build_options() give."""
-    from .build import BuildOptions
+    from shadertoy_local.gl.build import BuildOptions
 
     return BuildOptions(glsl_version=args.glsl_version, include_dirs=tuple(args.include_dirs), defines=args.defines,
                         time_wrap=getattr(args, "time_wrap", None), missing_media=args.missing_media,
@@ -303,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_build_options(r)
     r.set_defaults(func=_cmd_render)
 
-    from .renderer import SAMPLE_RATE
+    from shadertoy_local.gl.program import SAMPLE_RATE
 
     s = sub.add_parser("sound", help="render a project's Sound pass (mainSound) to a WAV file",
                        description=f"Render mainSound offline at {SAMPLE_RATE} Hz, stereo, into a 16-bit WAV file.")
@@ -316,7 +319,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_build_options(s, time_wrap=False, frame_timeout=False)
     s.set_defaults(func=_cmd_sound)
 
-    from .window import CONTROLS
+    from shadertoy_local.live.window import CONTROLS
 
     w = sub.add_parser("run", help="open a window that shows a shader and reloads it on every save",
                        description="Live coding: a window showing PROJECT (default: the demo); every save of it or "
@@ -513,8 +516,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_scene_compile(args: argparse.Namespace) -> int:
-    from .encode import atomic_write
-    from .scene import compile_scene, load_scene
+    from shadertoy_local.output.files import atomic_write
+    from shadertoy_local.scene import compile_scene, load_scene
 
     path = Path(args.scene)
     if not path.is_file():
@@ -557,7 +560,7 @@ def _scene_key(text: str) -> str | int:
 
 
 def _course_scenes(args: argparse.Namespace, default_all: bool) -> list[TemplateScene]:
-    from .course.scenes_js import read_scene, read_scenes
+    from shadertoy_local.course.scenes_js import read_scene, read_scenes
 
     template = Path(args.template)
     if not (template / "src" / "scenes.js").is_file():
@@ -571,9 +574,9 @@ def _course_scenes(args: argparse.Namespace, default_all: bool) -> list[Template
 def _cmd_course_render(args: argparse.Namespace) -> int:
     import functools
 
-    from .course.convert import slug
-    from .course.gpu import TemplateRenderer
-    from .encode import atomic_write, save_png
+    from shadertoy_local.course.convert import slug
+    from shadertoy_local.course.gpu import TemplateRenderer
+    from shadertoy_local.output.files import atomic_write, save_png
 
     scenes = _course_scenes(args, default_all=False)
     out = Path(args.output)
@@ -596,9 +599,9 @@ def _cmd_course_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_course_compare(args: argparse.Namespace) -> int:
-    from .context import describe, headless_context
-    from .course.compare import compare_scenes, report_files, table, write_report
-    from .course.gpu import TemplateRenderer
+    from shadertoy_local.course.compare import compare_scenes, report_files, table, write_report
+    from shadertoy_local.course.gpu import TemplateRenderer
+    from shadertoy_local.gl.context import describe, headless_context
 
     scenes = _course_scenes(args, default_all=True)
     out = Path(args.output)
@@ -621,7 +624,7 @@ def _cmd_course_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_course_run(args: argparse.Namespace) -> int:
-    from .course.live import run_course
+    from shadertoy_local.course.live import run_course
 
     key = None if args.scene is None else _scene_key(args.scene)
     return int(run_course(Path(args.template), scene=key, size=args.size, fps=args.fps, quit_after=args.quit_after,
@@ -630,7 +633,7 @@ def _cmd_course_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_scene_import(args: argparse.Namespace) -> int:
-    from .course.convert import import_course
+    from shadertoy_local.course.convert import import_course
 
     out = Path(args.output)
     if out.exists() and not out.is_dir():
@@ -642,8 +645,8 @@ def _cmd_scene_import(args: argparse.Namespace) -> int:
 
 def _load(args: argparse.Namespace, options: BuildOptions) -> Project:
     """The command's PROJECT (default: the bundled demo), loaded with the options' media policy; warnings shown."""
-    from .build import load
-    from .headless import default_demo_path
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.output.headless import default_demo_path
 
     project = load(Path(args.shader or default_demo_path()), options)
     for warning in project.warnings:
@@ -654,11 +657,11 @@ def _load(args: argparse.Namespace, options: BuildOptions) -> Project:
 def _cmd_render(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .context import headless_context
-    from .encode import ARRAY_SUFFIXES, IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
-    from .frame import idate_now
-    from .headless import render_frame
-    from .watchdog import Watchdog
+    from shadertoy_local.frame import idate_now
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.gl.watchdog import Watchdog
+    from shadertoy_local.output.files import ARRAY_SUFFIXES, IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
+    from shadertoy_local.output.headless import render_frame
 
     out = check_output_path(args.output, IMAGE_SUFFIXES + ARRAY_SUFFIXES)
     options = build_options(args)
@@ -679,10 +682,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_sound(args: argparse.Namespace) -> int:
-    from .build import load
-    from .context import headless_context
-    from .renderer import SAMPLE_RATE
-    from .sound import check_wav_path, sample_count, sound_blocks, sound_file_project, write_wav
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.gl.program import SAMPLE_RATE
+    from shadertoy_local.output.sound import check_wav_path, sample_count, sound_blocks, sound_file_project, write_wav
 
     count = sample_count(args.duration)  # a length no WAV holds is refused before any work
     options = build_options(args)
@@ -699,9 +702,9 @@ def _cmd_sound(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .build import load
-    from .headless import default_demo_path
-    from .window import LiveWindow, RunOptions
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.live.window import LiveWindow, RunOptions
+    from shadertoy_local.output.headless import default_demo_path
 
     shader = Path(args.shader or default_demo_path())
     build = build_options(args)
@@ -717,11 +720,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_record(args: argparse.Namespace) -> int:
     import json
 
-    from .context import headless_context
-    from .frame import idate_now
-    from .record import RecordOptions, progress_bar, record
-    from .video import animated_rate_note, check_destination, check_format
-    from .watchdog import Watchdog
+    from shadertoy_local.frame import idate_now
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.gl.watchdog import Watchdog
+    from shadertoy_local.output.record import RecordOptions, progress_bar, record
+    from shadertoy_local.output.video import animated_rate_note, check_destination, check_format
 
     if args.output == "-" and not args.raw:
         raise ShadertoyLocalError("-o - writes raw frames to stdout: add --raw to say so")
@@ -775,7 +778,7 @@ def _frames_of_duration(duration: float, fps: float) -> int:
 
 
 def _cmd_concat(args: argparse.Namespace) -> int:
-    from .video import check_destination, concat_videos
+    from shadertoy_local.output.video import check_destination, concat_videos
 
     for note in check_destination(args.output, force=args.force):
         print(f"note: {note}", file=sys.stderr)
@@ -787,8 +790,8 @@ def _cmd_concat(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from .comparison import compare, diff_image, load_image
-    from .encode import IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
+    from shadertoy_local.output.comparison import compare, diff_image, load_image
+    from shadertoy_local.output.files import IMAGE_SUFFIXES, atomic_write, check_output_path, save_png
 
     diff_path = check_output_path(args.diff, IMAGE_SUFFIXES) if args.diff else None
     if diff_path is not None:
@@ -809,7 +812,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
-    from .accuracy import (
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.measure.accuracy import (
         OUTPUT_FILES,
         QualityTarget,
         check_marches,
@@ -819,7 +823,6 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
         table,
         write_outputs,
     )
-    from .build import load
 
     target = Path(args.target)
     quality = QualityTarget.parse(args.quality)
@@ -858,9 +861,9 @@ def _bench_count(text: str) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     import json
 
-    from .bench import bench, format_table
-    from .context import headless_context
-    from .watchdog import Watchdog
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.gl.watchdog import Watchdog
+    from shadertoy_local.measure.bench import bench, format_table
 
     options = build_options(args)
     project = _load(args, options)
@@ -874,7 +877,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from .context import describe, headless_context
+    from shadertoy_local.gl.context import describe, headless_context
 
     for line in describe(headless_context()).lines():
         print(line)

@@ -13,8 +13,8 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from . import validate
-from .errors import UsageError
+from shadertoy_local import validate
+from shadertoy_local.errors import UsageError
 
 Vec4 = tuple[float, float, float, float]
 

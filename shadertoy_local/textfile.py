@@ -10,8 +10,8 @@ from __future__ import annotations
 import os
 import stat
 
-from . import validate
-from .errors import ProjectError
+from shadertoy_local import validate
+from shadertoy_local.errors import ProjectError
 
 # Far above any real shader or project file (Shadertoy's largest are a few hundred KB), far below what hurts.
 TEXT_LIMIT_BYTES = 4 * 1024 * 1024

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .errors import UsageError, UsageTypeError
+from shadertoy_local.errors import UsageError, UsageTypeError
 
 FLOAT32_MAX = 3.4028234663852886e38   # the largest finite float32: what a float uniform can hold
 INT32_MAX = 2**31 - 1                 # the largest int uniform (iFrame)

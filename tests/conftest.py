@@ -51,7 +51,7 @@ def render_glsl(ctx):
 @pytest.fixture(scope="session")
 def xvfb():
     """An X display on Xvfb for window tests (its name, e.g. ':90')."""
-    from shadertoy_local.testing import start_xvfb
+    from shadertoy_local.testing.windows import start_xvfb
 
     proc, display = start_xvfb()
     yield display

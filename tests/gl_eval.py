@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from shadertoy_local import ShaderSource
-from shadertoy_local.renderer import compile_program
-from shadertoy_local.source import assemble_pass
+from shadertoy_local.gl.program import compile_program
+from shadertoy_local.source.assembly import assemble_pass
 
 SAMPLERS = ("uA", "uB", "uC", "uD")
 _TEXEL_PART = {"vec4": "", "vec3": ".xyz", "vec2": ".xy", "float": ".x"}  # what of its texel a parameter takes

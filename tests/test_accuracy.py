@@ -1,4 +1,4 @@
-"""The accuracy harness (shadertoy_local.accuracy, metrics): metric functions on synthetic per-pixel data with
+"""The accuracy harness (shadertoy_local.measure.accuracy, metrics): metric functions on synthetic per-pixel data with
 known answers, Pareto extraction, sweep parsing and its errors, and a tiny sweep end to end on llvmpipe with
 every JSON field the issue names."""
 
@@ -12,7 +12,8 @@ import sys
 import numpy as np
 import pytest
 
-from shadertoy_local.accuracy import (
+from shadertoy_local.errors import ProjectError
+from shadertoy_local.measure.accuracy import (
     CLASSIC,
     QualityTarget,
     Reference,
@@ -23,8 +24,7 @@ from shadertoy_local.accuracy import (
     run_accuracy,
     write_outputs,
 )
-from shadertoy_local.errors import ProjectError
-from shadertoy_local.metrics import (
+from shadertoy_local.measure.metrics import (
     depth_error_px,
     false_hits_pct,
     holes_pct,
@@ -33,7 +33,7 @@ from shadertoy_local.metrics import (
     pixel_angle,
     warp_cost,
 )
-from shadertoy_local.probe import MarchProbe
+from shadertoy_local.measure.probe import MarchProbe
 
 SCENE = """
 [camera]

@@ -1,4 +1,4 @@
-"""`shadertoy-local bench` and shadertoy_local.bench on llvmpipe: fields, ordering, load sensitivity, errors."""
+"""`shadertoy-local bench` and shadertoy_local.measure.bench on llvmpipe: fields, ordering, load sensitivity, errors."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from shadertoy_local.bench import Stats, bench, percentile
 from shadertoy_local.cli import main
+from shadertoy_local.measure.bench import Stats, bench, percentile
 
 # N iterations of a loop the compiler cannot fold (it depends on the pixel); N comes from -D.
 LOOP = """#ifndef N

@@ -15,8 +15,8 @@ import pytest
 from PIL import Image
 
 from shadertoy_local import FrameState, RecordOptions, UsageError, iter_frames, render
-from shadertoy_local.build import BuildOptions, build_renderer, load
 from shadertoy_local.cli import build_options, build_parser
+from shadertoy_local.gl.build import BuildOptions, build_renderer, load
 
 # VALUE comes from -D, incl() from a file found only through -I, the blue channel is iTime / 4: with --time 1.5
 # (or --start 1.5) and --time-wrap 1 it is 0.125 (32/255), without the wrap 0.375 (96/255).
@@ -170,8 +170,8 @@ def test_run_builds_each_pass_once_with_every_option(ctx, project, monkeypatch):
     and renders with the options' include dirs, defines and time wrap; an unchanged save builds nothing."""
     import os
 
-    import shadertoy_local.multipass as multipass
-    from shadertoy_local.live import ProgramReloader
+    import shadertoy_local.gl.renderer as multipass
+    from shadertoy_local.live.reload import ProgramReloader
 
     shader, lib = project
     calls: list[str] = []

@@ -133,7 +133,7 @@ def test_bad_options_exit_2(tmp_path, shader, args, needle):
 
 
 def test_size_above_the_gl_maximum_exit_2(tmp_path, shader, session_ctx):
-    from shadertoy_local.renderer import size_limit
+    from shadertoy_local.gl.program import size_limit
 
     too_big = f"{size_limit(session_ctx) + 1}x8"
     proc = run_cli("render", str(shader), "-o", str(tmp_path / "x.png"), "--size", too_big)

@@ -12,9 +12,9 @@ import pytest
 from PIL import Image
 
 from shadertoy_local import FrameState, IncludeError, ShaderCompileError, ShaderSource
-from shadertoy_local.multipass import ProjectRenderer
-from shadertoy_local.project import Input, Pass, Project, Sampler
-from shadertoy_local.source import MAX_INCLUDE_DEPTH, assemble_image_pass
+from shadertoy_local.gl.renderer import ProjectRenderer
+from shadertoy_local.project.model import Input, Pass, Project, Sampler
+from shadertoy_local.source.assembly import MAX_INCLUDE_DEPTH, assemble_image_pass
 
 HARD_VALUES = (28799.0, 3483.0, 0.1234567, 1.0 + 1.0 / 4096.0)  # half floats give 28784, 3482, 0.123413, 1.0
 

@@ -23,8 +23,8 @@ from PIL import Image
 
 from shadertoy_local.course.host import Camera
 from shadertoy_local.course.live import look_rotation, move_camera
-from shadertoy_local.testing import LiveProcess, save_by_rename, save_in_place, start_xvfb
-from shadertoy_local.watchdog import EXIT_INTERRUPTED
+from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED
+from shadertoy_local.testing.windows import LiveProcess, save_by_rename, save_in_place, start_xvfb
 
 TEMPLATE = Path(__file__).parent / "course_template"
 SIZE = 64

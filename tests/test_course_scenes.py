@@ -11,7 +11,7 @@ import pytest
 
 from shadertoy_local import FrameState
 from shadertoy_local.course.convert import import_course
-from shadertoy_local.headless import render
+from shadertoy_local.output.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
 COURSE = ROOT / "shaders" / "course"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass
-from shadertoy_local.headless import default_demo_path
+from shadertoy_local.output.headless import default_demo_path
 
 
 def demo_renderer(ctx) -> ImageRenderer:

@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from shadertoy_local import Diagnostic
-from shadertoy_local.diagnostics import map_diagnostics, parse_log
-from shadertoy_local.source import LINE_BLOCK, LineMap
+from shadertoy_local.source.assembly import LINE_BLOCK, LineMap
+from shadertoy_local.source.diagnostics import map_diagnostics, parse_log
 
 LOGS = Path(__file__).parent / "logs"
 
@@ -89,7 +89,7 @@ def test_mesa_candidate_list_lines_become_notes():
 
 
 def test_source_column_undoes_glcpp_whitespace_and_comment_collapse():
-    from shadertoy_local.diagnostics import source_column
+    from shadertoy_local.source.diagnostics import source_column
 
     line = "        float   x =   1;"
     assert source_column([line], 2) == (0, 9)  # ' float x = 1;' column 2 is 'f'

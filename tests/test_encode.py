@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from shadertoy_local import OutputError
-from shadertoy_local.encode import write_npy, write_png
+from shadertoy_local.output.files import write_npy, write_png
 
 
 def test_png_has_the_mode_a_plain_open_gives(tmp_path):

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState
-from shadertoy_local.headless import render
+from shadertoy_local.output.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
 GALLERY = ROOT / "shaders" / "gallery.glsl"

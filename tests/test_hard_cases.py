@@ -1,7 +1,7 @@
 """The marcher (shaders/raymarch.glsl) on the hard cases H1-H12 of raymarching.md, against float64 references.
 
-Each case renders the library's raw per-pixel outputs on the real renderer (shadertoy_local.probe: hit, t, steps,
-normal, exhausted, ...) and compares them with an analytic float64 answer where there is one (planes, spheres,
+Each case renders the library's raw per-pixel outputs on the real renderer (shadertoy_local.measure.probe: hit, t,
+steps, normal, exhausted, ...) and compares them with an analytic float64 answer where there is one (planes, spheres,
 boxes) or with shadertoy_local.sdf.trace.reference_march. Every threshold lives in LIMITS below, with the value
 measured on llvmpipe next to it; "classic" is the baseline of raymarching.md (omega 1, hit 1e-4 * t, 128 steps,
 tetrahedron normals with h 5e-4, misses on an exhausted budget)."""
@@ -15,8 +15,8 @@ import pytest
 
 import shadertoy_local.sdf as sdf
 from shadertoy_local.frame import FrameState, wrap_time
-from shadertoy_local.metrics import depth_error_px, false_hits_pct, holes_pct, normal_error_deg, percentile
-from shadertoy_local.probe import MarchProbe, probe_march
+from shadertoy_local.measure.metrics import depth_error_px, false_hits_pct, holes_pct, normal_error_deg, percentile
+from shadertoy_local.measure.probe import MarchProbe, probe_march
 from shadertoy_local.sdf.camera import pixel_rays
 from shadertoy_local.sdf.trace import (
     gradient,
@@ -412,7 +412,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
     fragColor = vec4(d + h.t + float(h.steps) + dot(n + n2, vec3(1.0)), light, box.x + box.y + misc, 1.0);
 }}
 """
-    from shadertoy_local.headless import render
+    from shadertoy_local.output.headless import render
 
     img = render(code, FrameState(size=(len(shapes), len(points))), target="rgba32f", ctx=ctx)
     bad = np.argwhere(~np.isfinite(img[..., :3]))

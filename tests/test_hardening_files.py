@@ -30,11 +30,11 @@ from PIL import Image
 
 from shadertoy_local import Pass, Project, ShaderSource
 from shadertoy_local.cli import main
-from shadertoy_local.encode import atomic_write
 from shadertoy_local.errors import OutputError, ShadertoyLocalError
-from shadertoy_local.record import RecordOptions, record
-from shadertoy_local.sound import render_sound, sound_blocks, write_wav
-from shadertoy_local.video import check_destination, gif_plan, open_writer
+from shadertoy_local.output.files import atomic_write
+from shadertoy_local.output.record import RecordOptions, record
+from shadertoy_local.output.sound import render_sound, sound_blocks, write_wav
+from shadertoy_local.output.video import check_destination, gif_plan, open_writer
 
 PY = [sys.executable, "-m", "shadertoy_local"]
 GRADIENT = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, fract(iTime), 1.0); }"

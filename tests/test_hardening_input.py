@@ -18,10 +18,10 @@ import pytest
 from PIL import Image
 
 import shadertoy_local as st
-from shadertoy_local.bench import BenchResult, format_table
 from shadertoy_local.cli import main
-from shadertoy_local.comparison import compare, load_image
 from shadertoy_local.errors import ProjectError, UsageError, UsageTypeError
+from shadertoy_local.measure.bench import BenchResult, format_table
+from shadertoy_local.output.comparison import compare, load_image
 from shadertoy_local.scene import compile_scene, load_scene
 
 SHADER = "void mainImage(out vec4 c, in vec2 p) { c = vec4(float(iFrame), iTime, iMouse.x, 1.0); }\n"
@@ -431,7 +431,7 @@ def test_scene_name_from_the_api_is_escaped_in_the_header(tmp_path):
 def test_timer_queries_are_read_as_64_bits(ctx):
     # A GPU timestamp is nanoseconds of a running clock, far above 2^32 on any machine up for more than 4.3 s:
     # a 32-bit read (as moderngl's Query.elapsed does) would wrap it below 2^32.
-    from shadertoy_local.glraw import TimerQuery
+    from shadertoy_local.gl.raw import TimerQuery
 
     query = TimerQuery()
     try:

@@ -20,8 +20,8 @@ import pytest
 from PIL import Image
 
 from shadertoy_local.cli import main
-from shadertoy_local.live import ProgramReloader
-from shadertoy_local.testing import LiveProcess, save_in_place
+from shadertoy_local.live.reload import ProgramReloader
+from shadertoy_local.testing.windows import LiveProcess, save_in_place
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -175,7 +175,7 @@ def test_reloader_names_a_deleted_include_once_and_still_reports_a_new_failure(c
 def test_reloader_does_not_report_a_file_read_in_mid_save(ctx, tmp_path, monkeypatch):
     """A look that reads a file its editor has just truncated sees an empty file; by the time the error would be
     reported the file is whole again. That is a save in progress, not an error: its own report looks again."""
-    import shadertoy_local.loaders as loaders
+    import shadertoy_local.project.loaders as loaders
 
     shader = tmp_path / "main.glsl"
     good = "void mainImage(out vec4 c, in vec2 p) { c = vec4(0.25); }\n"

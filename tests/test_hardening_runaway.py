@@ -19,10 +19,10 @@ from PIL import Image
 
 from shadertoy_local import FrameState
 from shadertoy_local.errors import ProjectError
-from shadertoy_local.headless import render
-from shadertoy_local.testing import LiveProcess
-from shadertoy_local.textures import read_image, read_volume
-from shadertoy_local.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
+from shadertoy_local.gl.textures import read_image, read_volume
+from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
+from shadertoy_local.output.headless import render
+from shadertoy_local.testing.windows import LiveProcess
 
 # Frames 0-2 are instant; from frame 3 on each frame takes seconds at 192x192 on llvmpipe (62,500 iterations
 # of sin per pixel).

@@ -154,3 +154,38 @@ def test_no_import_cycles():
     problems = [" -> ".join(one_cycle(graph, set(c))) for c in new]
     problems += [f"listed in ALLOWED_CYCLES but no longer a cycle (remove it): {sorted(c)}" for c in stale]
     assert not problems, "import cycles among shadertoy_local's modules:\n" + "\n".join(problems)
+
+
+# The layers, lowest first (docs/architecture.md draws them): a module imports its own layer and the ones below,
+# never one above. "base" is the top-level helpers every layer uses and the float64 twins; "top" is the command line.
+LAYERS = ("base", "source", "scene", "project", "gl", "output", "measure", "live", "course", "testing", "top")
+BASE_MODULES = {"errors", "validate", "textfile", "tomlpos", "frame", "input", "sdf"}
+TOP_MODULES = {"cli", "__main__"}
+
+
+def layer_of(module: str) -> str:
+    """The layer of a dotted module name of the package (the package itself re-exports the API: top)."""
+    parts = module.split(".")[1:]
+    if not parts or parts[0] in TOP_MODULES:
+        return "top"
+    if parts[0] in BASE_MODULES:
+        return "base"
+    assert parts[0] in LAYERS, f"{module}: in no layer; add it to LAYERS or BASE_MODULES (tests/test_import_graph.py)"
+    return parts[0]
+
+
+def test_lower_layers_never_import_higher_ones():
+    rank = {name: i for i, name in enumerate(LAYERS)}
+    wrong = []
+    for module, imported in import_graph().items():
+        for target in imported:
+            if target == PACKAGE:
+                continue  # `from shadertoy_local import __version__`: the version string lives in the package root
+            if rank[layer_of(target)] > rank[layer_of(module)]:
+                wrong.append(f"{module} ({layer_of(module)}) imports {target} ({layer_of(target)})")
+    assert not wrong, "imports that go up a layer:\n" + "\n".join(sorted(wrong))
+
+
+def test_every_subpackage_is_a_layer():
+    packages = {p.name for p in ROOT.iterdir() if (p / "__init__.py").is_file()}
+    assert packages - BASE_MODULES == set(LAYERS) - {"base", "top"}

@@ -20,11 +20,11 @@ import pytest
 from PIL import Image
 
 from shadertoy_local.errors import ProjectError, ShadertoyLocalError
-from shadertoy_local.loaders import load_project
-from shadertoy_local.manifest import load_manifest
-from shadertoy_local.project import DEFAULT_SAMPLERS, Input, Pass, Project, Sampler, cubemap_faces
-from shadertoy_local.shadertoy_json import load_shadertoy_json
-from shadertoy_local.source import ShaderSource
+from shadertoy_local.project.loaders import load_project
+from shadertoy_local.project.manifest import load_manifest
+from shadertoy_local.project.model import DEFAULT_SAMPLERS, Input, Pass, Project, Sampler, cubemap_faces
+from shadertoy_local.project.shadertoy_json import load_shadertoy_json
+from shadertoy_local.source.assembly import ShaderSource
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "multipass"
 

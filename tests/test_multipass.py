@@ -10,10 +10,10 @@ import pytest
 from PIL import Image
 
 from shadertoy_local import FrameState, ShaderCompileError, ShaderSource
-from shadertoy_local.headless import run_to_frame
+from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.input import KeyTimeline
-from shadertoy_local.multipass import ProjectRenderer
-from shadertoy_local.project import Input, Pass, Project, Sampler
+from shadertoy_local.output.headless import run_to_frame
+from shadertoy_local.project.model import Input, Pass, Project, Sampler
 
 
 def src(body: str, name: str = "<string>") -> ShaderSource:

@@ -25,7 +25,7 @@ from shadertoy_local import (
     UsageTypeError,
     assemble_image_pass,
 )
-from shadertoy_local.glraw import _lib
+from shadertoy_local.gl.raw import _lib
 
 PACKAGE = Path(__file__).resolve().parent.parent / "shadertoy_local"
 
@@ -194,8 +194,8 @@ def test_scene_package_imports_no_gl_module():
     public namespace, not a layer)."""
     files = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
     graph = {name: _imports(path, set(files)) for name, path in files.items()}
-    gl = {name for name, found in graph.items() if found & GL_LIBRARIES} | {"shadertoy_local.glraw"}
-    assert {"shadertoy_local.renderer", "shadertoy_local.multipass", "shadertoy_local.context"} <= gl
+    gl = {name for name, found in graph.items() if found & GL_LIBRARIES} | {"shadertoy_local.gl.raw"}
+    assert {"shadertoy_local.gl.program", "shadertoy_local.gl.renderer", "shadertoy_local.gl.context"} <= gl
     reached, todo = set(), [name for name in files if name.startswith("shadertoy_local.scene")]
     while todo:
         name = todo.pop()
@@ -227,7 +227,7 @@ print(json.dumps(sorted(sys.modules)))
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     loaded = set(json.loads(proc.stdout))
-    assert "shadertoy_local.scene.generic" in loaded and "shadertoy_local.source" in loaded
+    assert "shadertoy_local.scene.generic" in loaded and "shadertoy_local.source.assembly" in loaded
     ours = {"shadertoy_local." + m for m in ("renderer", "multipass", "context", "textures", "glraw",
                                              "generic_scene_renderer", "headless", "build")}
     assert not loaded & (ours | GL_LIBRARIES), loaded & (ours | GL_LIBRARIES)

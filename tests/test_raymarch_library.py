@@ -11,8 +11,8 @@ import pytest
 from gl_eval import compile_in_both_versions
 
 from shadertoy_local import FrameState
-from shadertoy_local.headless import render
-from shadertoy_local.probe import probe_march
+from shadertoy_local.measure.probe import probe_march
+from shadertoy_local.output.headless import render
 
 SHADERS = Path(__file__).resolve().parent.parent / "shaders"
 LIBRARY_FILES = sorted(str(p.relative_to(SHADERS)) for d in ("raymarch", "lighting")

@@ -16,7 +16,7 @@ from PIL import Image
 
 from shadertoy_local import Input, Pass, Project, ShaderSource
 from shadertoy_local.errors import OutputError
-from shadertoy_local.record import RecordOptions, iter_frames, record
+from shadertoy_local.output.record import RecordOptions, iter_frames, record
 
 # Pixel x = 0: iTime * 1000 and iFrame in two bytes each (exact in a lossless video); elsewhere a moving gradient.
 TIMING = """

@@ -7,9 +7,9 @@ import time
 
 import pytest
 
-from shadertoy_local.live import ProgramReloader
-from shadertoy_local.testing import SAVE_STYLES
-from shadertoy_local.watch import DependencyWatcher
+from shadertoy_local.live.reload import ProgramReloader
+from shadertoy_local.live.watch import DependencyWatcher
+from shadertoy_local.testing.windows import SAVE_STYLES
 
 GOOD = "void mainImage(out vec4 c, in vec2 p) {{ c = vec4({}); }}\n"
 

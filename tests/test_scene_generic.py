@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass
-from shadertoy_local.comparison import compare
-from shadertoy_local.generic_scene_renderer import GenericSceneRenderer
+from shadertoy_local.gl.generic_scene import GenericSceneRenderer
+from shadertoy_local.output.comparison import compare
 from shadertoy_local.scene import compile_scene, load_scene, parse_scene_text
 from shadertoy_local.scene.generic import (
     SLOTS,

@@ -14,9 +14,9 @@ import pytest
 
 from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
 from shadertoy_local.course.convert import import_course
-from shadertoy_local.headless import render
-from shadertoy_local.live import ProgramReloader
-from shadertoy_local.renderer import compile_program
+from shadertoy_local.gl.program import compile_program
+from shadertoy_local.live.reload import ProgramReloader
+from shadertoy_local.output.headless import render
 from shadertoy_local.scene import SceneError, compile_scene, load_scene, parse_scene_text, scene_distance
 
 ROOT = Path(__file__).resolve().parent.parent

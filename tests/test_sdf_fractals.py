@@ -24,8 +24,8 @@ import pytest
 from gl_eval import case_shader, gl_evaluate
 
 import shadertoy_local.sdf as sdf
-from shadertoy_local.metrics import holes_pct
-from shadertoy_local.probe import probe_march
+from shadertoy_local.measure.metrics import holes_pct
+from shadertoy_local.measure.probe import probe_march
 from shadertoy_local.sdf.camera import pixel_rays
 from shadertoy_local.sdf.trace import gradient, reference_march
 

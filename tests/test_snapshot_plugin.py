@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shadertoy_local.comparison import compare, read_metadata, write_golden
+from shadertoy_local.output.comparison import compare, read_metadata, write_golden
 
 
 def shader(r: float) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shadertoy_local.headless import default_demo_path
+from shadertoy_local.output.headless import default_demo_path
 
 ROOT = Path(__file__).resolve().parents[1]
 

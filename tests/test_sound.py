@@ -11,8 +11,8 @@ import pytest
 
 from shadertoy_local import ShaderSource
 from shadertoy_local.errors import ProjectError
-from shadertoy_local.project import Pass, Project
-from shadertoy_local.sound import render_sound, write_wav
+from shadertoy_local.output.sound import render_sound, write_wav
+from shadertoy_local.project.model import Pass, Project
 
 SINE = """
 vec2 mainSound(in int samp, float time) {

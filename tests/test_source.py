@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from shadertoy_local import IncludeError, ProjectError, ShaderSource, assemble_image_pass
-from shadertoy_local.source import HEADER_PATH, HOST_MAIN_PATH, LINE_BLOCK, bundled_shader_dir
+from shadertoy_local.source.assembly import HEADER_PATH, HOST_MAIN_PATH, LINE_BLOCK, bundled_shader_dir
 
 MAIN = "void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }\n"
 
@@ -160,7 +160,7 @@ def test_crlf_and_bom_are_handled(tmp_path):
 
 
 def test_expand_includes_gives_one_self_contained_file(tmp_path):
-    from shadertoy_local.source import expand_includes
+    from shadertoy_local.source.assembly import expand_includes
 
     write(tmp_path / "lib" / "a.glsl", "float a;\n")
     main = write(tmp_path / "main.glsl", '#include "lib/a.glsl"\n#include <sdf.glsl>\n' + MAIN)

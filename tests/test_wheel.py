@@ -36,7 +36,8 @@ def test_installed_wheel_renders_a_bundled_include(tmp_path):
     (work / "s.glsl").write_text(
         "#include <sdf.glsl>\n"
         "void mainImage(out vec4 c, in vec2 p) { c = vec4(sdSphere(vec3(3.0, 0.0, 0.0), 1.0) * 0.25); }\n")
-    where = subprocess.run([str(py), "-c", "import shadertoy_local.source as s; print(s.bundled_shader_dir())"],
+    code = "import shadertoy_local.source.assembly as s; print(s.bundled_shader_dir())"
+    where = subprocess.run([str(py), "-c", code],
                            capture_output=True, text=True, check=True, cwd=work).stdout.strip()
     assert Path(where).is_relative_to(venv) and (Path(where) / "sdf.glsl").is_file()
 

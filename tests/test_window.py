@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from shadertoy_local.testing import (
+from shadertoy_local.testing.windows import (
     SAVE_STYLES,
     LiveProcess,
     save_by_rename,

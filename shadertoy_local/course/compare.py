@@ -12,16 +12,16 @@ from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
-from ..comparison import compare, diff_image
-from ..frame import FrameState
-from .convert import scene_toml, slug
-from .gpu import TemplateRenderer
-from .scenes_js import TemplateScene
+from shadertoy_local.course.convert import scene_toml, slug
+from shadertoy_local.course.gpu import TemplateRenderer
+from shadertoy_local.course.scenes_js import TemplateScene
+from shadertoy_local.frame import FrameState
+from shadertoy_local.output.comparison import compare, diff_image
 
 if TYPE_CHECKING:
     import moderngl
 
-    from ..scene.model import Scene
+    from shadertoy_local.scene.model import Scene
 
 # What a reproduced scene reaches against this tool's reading of it (measured with our own completion of the
 # template, tests/course_template/, at 384x384, t = 1 s; tests/test_course.py holds the same numbers).
@@ -50,16 +50,16 @@ class SceneComparison:
 
 def converted(scene: TemplateScene) -> Scene:
     """The template scene as this tool reads it: converted with the course's readings and parsed."""
-    from ..scene.model import parse_scene_text
+    from shadertoy_local.scene.model import parse_scene_text
 
     return parse_scene_text(scene_toml(scene), f"{scene.name} (converted)", fmt="toml")
 
 
 def render_ours(ctx: moderngl.Context, scene: Scene, size: int, time: float) -> np.ndarray:
     """A scene compiled by this tool, rendered on ctx: uint8 RGB."""
-    from ..headless import render
-    from ..scene.glsl import compile_scene
-    from ..source import ShaderSource, bundled_shader_dir
+    from shadertoy_local.output.headless import render
+    from shadertoy_local.scene.glsl import compile_scene
+    from shadertoy_local.source.assembly import ShaderSource, bundled_shader_dir
 
     source = ShaderSource(compile_scene(scene), f"{slug(scene.name)}.glsl", bundled_shader_dir())
     return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
@@ -69,7 +69,7 @@ def compare_scenes(template: TemplateRenderer, scenes: Sequence[TemplateScene], 
                    time: float = 1.0, ctx: moderngl.Context | None = None,
                    progress: Callable[[SceneComparison], None] | None = None) -> list[SceneComparison]:
     """Render each scene both ways and compare them."""
-    from ..context import headless_context
+    from shadertoy_local.gl.context import headless_context
 
     ctx = ctx or headless_context()
     out = []
@@ -93,7 +93,7 @@ def write_report(results: Sequence[SceneComparison], out_dir: Path, meta: dict[s
                  replace: bool = True) -> Path:
     """Side-by-side PNGs (template | ours | amplified difference) per scene and a summary.json; returns the json.
     Each is written whole through a temporary file; `replace=False` never replaces an existing one."""
-    from ..encode import atomic_write, save_png
+    from shadertoy_local.output.files import atomic_write, save_png
 
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []

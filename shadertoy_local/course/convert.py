@@ -35,10 +35,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
-from ..encode import atomic_write
-from ..scene.model import SceneError, parse_scene_text
-from .host import UNIFORM_DEFAULTS
-from .scenes_js import COLOR_SETTINGS, TemplateScene, TemplateShape, read_scenes
+from shadertoy_local.course.host import UNIFORM_DEFAULTS
+from shadertoy_local.course.scenes_js import COLOR_SETTINGS, TemplateScene, TemplateShape, read_scenes
+from shadertoy_local.output.files import atomic_write
+from shadertoy_local.scene.model import SceneError, parse_scene_text
 
 Vec3 = tuple[float, float, float]
 

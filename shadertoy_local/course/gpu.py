@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from ..diagnostics import Diagnostic
-from ..errors import ContextError, ProjectError, ShaderCompileError
-from ..textfile import read_source_text
-from .host import DEFAULT_CAMERA, MAX_SHAPES, SHAPE_VEC4S, THREAD_COUNT, Camera, host_buffers
-from .scenes_js import TemplateScene
+from shadertoy_local.course.host import DEFAULT_CAMERA, MAX_SHAPES, SHAPE_VEC4S, THREAD_COUNT, Camera, host_buffers
+from shadertoy_local.course.scenes_js import TemplateScene
+from shadertoy_local.errors import ContextError, ProjectError, ShaderCompileError
+from shadertoy_local.source.diagnostics import Diagnostic
+from shadertoy_local.textfile import read_source_text
 
 # main.js getModule(gpu, [...]): the files of the module, in order.
 MODULE_FILES = ("src/shaders/utils.wgsl", "src/shaders/raymarcher.wgsl", "src/shaders/shapes.wgsl")

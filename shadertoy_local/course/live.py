@@ -25,14 +25,14 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from ..diagnostics import Diagnostic
-from ..errors import ProjectError, ShaderCompileError, ShadertoyLocalError
-from ..events import EventStream, Messages, diagnostics_json
-from ..watch import DependencyWatcher
-from ..watchdog import Watchdog
-from .gpu import MODULE_FILES, CourseError, TemplateRenderer
-from .host import THREAD_COUNT, Camera
-from .scenes_js import ENGINES, TemplateScene, read_scenes
+from shadertoy_local.course.gpu import MODULE_FILES, CourseError, TemplateRenderer
+from shadertoy_local.course.host import THREAD_COUNT, Camera
+from shadertoy_local.course.scenes_js import ENGINES, TemplateScene, read_scenes
+from shadertoy_local.errors import ProjectError, ShaderCompileError, ShadertoyLocalError
+from shadertoy_local.gl.watchdog import Watchdog
+from shadertoy_local.live.events import EventStream, Messages, diagnostics_json
+from shadertoy_local.live.watch import DependencyWatcher
+from shadertoy_local.source.diagnostics import Diagnostic
 
 CAMERA_SPEED = 5.0      # main.js cameraVelocityConstant, units per second
 IDLE_WAIT_S = 0.05      # with nothing changing, frames come at most this often (a texture draw, no ray march)
@@ -284,7 +284,7 @@ class CourseWindow:
     def run(self) -> int:
         import glfw
 
-        from ..context import window_context
+        from shadertoy_local.gl.context import window_context
 
         self.glfw = glfw
         self.window, self.ctx = window_context(self._make_title(), (self.size, self.size))
@@ -381,8 +381,8 @@ class CourseWindow:
             glfw.set_window_should_close(self.window, True)
 
     def _screenshot(self) -> None:
-        from ..encode import write_png
-        from ..errors import OutputError
+        from shadertoy_local.errors import OutputError
+        from shadertoy_local.output.files import write_png
 
         if self.image is None:
             self.messages.say("screenshot: nothing rendered yet")

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
 
-from ..errors import ProjectError
+from shadertoy_local.errors import ProjectError
 
 Vec4 = tuple[float, float, float, float]
 

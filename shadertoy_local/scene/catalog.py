@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from ..source import bundled_shader_dir
+from shadertoy_local.source.assembly import bundled_shader_dir
 
 _DEFINITION = re.compile(r"^(float|vec[234]|mat3)\s+(\w+)\s*\(([^)]*)\)\s*$", re.M)
 _TYPE_SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}

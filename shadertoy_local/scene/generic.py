@@ -8,10 +8,10 @@ glsl.py's (same sky, sun, shadow, AO, ambient, far plane, outline and gamma), so
 the compiled images agree; only the specialisation differs.
 
 This module makes text and values only (generic_source, generic_uniforms); the GL side, GenericSceneRenderer,
-lives in shadertoy_local/generic_scene_renderer.py with the renderer:
+lives in shadertoy_local/gl/generic_scene.py with the renderer:
 
     >>> from shadertoy_local.scene import load_scene  # doctest: +SKIP
-    >>> from shadertoy_local.generic_scene_renderer import GenericSceneRenderer  # doctest: +SKIP
+    >>> from shadertoy_local.gl.generic_scene import GenericSceneRenderer  # doctest: +SKIP
     >>> renderer = GenericSceneRenderer(ctx)  # doctest: +SKIP
     >>> renderer.set_scene(load_scene("union.toml"))  # doctest: +SKIP
     >>> image = renderer.render(FrameState(size=(320, 180), time=1.0))  # doctest: +SKIP
@@ -31,13 +31,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..source import bundled_shader_dir
-from .catalog import march_defaults
-from .glsl import FAR, normalize
-from .model import OPS, Scene, SceneObject
+from shadertoy_local.scene.catalog import march_defaults
+from shadertoy_local.scene.glsl import FAR, normalize
+from shadertoy_local.scene.model import OPS, Scene, SceneObject
+from shadertoy_local.source.assembly import bundled_shader_dir
 
 if TYPE_CHECKING:
-    from ..source import AssembledSource
+    from shadertoy_local.source.assembly import AssembledSource
 
 SLOTS = 20                                   # per shape type, as in the course template
 SHAPE_TYPES = ("sphere", "box", "torus")     # slot index = type * SLOTS + i
@@ -267,7 +267,7 @@ def library_defaults() -> dict[str, float]:
 
 def euler_degrees(quaternion: tuple[float, float, float, float]) -> tuple[float, float, float]:
     """Euler angles (degrees, x then y then z: qFromEulerDeg's convention) of the rotation by a quaternion."""
-    from ..sdf.quat import qToMat3
+    from shadertoy_local.sdf.quat import qToMat3
 
     q = np.asarray(quaternion, float)
     m = np.asarray(qToMat3(q / np.linalg.norm(q)), float)     # m = Rz(c) Ry(b) Rx(a)
@@ -379,7 +379,7 @@ def generic_uniforms(scene: Scene) -> dict[str, Any]:
 
 def generic_source(glsl_version: str = "300es", defines: tuple[tuple[str, str], ...] = ()) -> AssembledSource:
     """The generic shader assembled as an image pass (includes resolved against the bundled library)."""
-    from ..source import ShaderSource, assemble_image_pass
+    from shadertoy_local.source.assembly import ShaderSource, assemble_image_pass
 
     return assemble_image_pass(ShaderSource(generic_shader(defines), "generic scene shader", bundled_shader_dir()),
                                glsl_version=glsl_version)

@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
-from .. import validate
-from .catalog import library_file
-from .model import Scene, SceneError, SceneObject, Vec3
+from shadertoy_local import validate
+from shadertoy_local.scene.catalog import library_file
+from shadertoy_local.scene.model import Scene, SceneError, SceneObject, Vec3
 
 FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
 
@@ -59,7 +59,7 @@ def normalize(v: Vec3) -> Vec3:
 
 def inverse_rotation(obj: SceneObject) -> np.ndarray | None:
     """The matrix taking world points into the object's frame (None: no rotation)."""
-    from ..sdf.quat import qFromEulerDeg, qToInverseMat3
+    from shadertoy_local.sdf.quat import qFromEulerDeg, qToInverseMat3
 
     if obj.quaternion is not None:
         q = np.asarray(obj.quaternion, float)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 
-from ..tomlpos import FieldPath, Locator, toml_locator
+from shadertoy_local.tomlpos import FieldPath, Locator, toml_locator
 
 __all__ = ["Locator", "Path", "json_locator", "toml_locator"]
 

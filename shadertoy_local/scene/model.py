@@ -17,12 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any, NoReturn
 
-from .. import validate
-from ..diagnostics import Diagnostic, toml_syntax_diagnostic
-from ..errors import ProjectError
-from ..textfile import read_source_text
-from .catalog import Overload, Primitive, match_overload, primitives
-from .locate import Locator, Path, json_locator, toml_locator
+from shadertoy_local import validate
+from shadertoy_local.errors import ProjectError
+from shadertoy_local.scene.catalog import Overload, Primitive, match_overload, primitives
+from shadertoy_local.scene.locate import Locator, Path, json_locator, toml_locator
+from shadertoy_local.source.diagnostics import Diagnostic, toml_syntax_diagnostic
+from shadertoy_local.textfile import read_source_text
 
 if sys.version_info >= (3, 11):
     import tomllib

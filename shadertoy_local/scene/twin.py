@@ -13,9 +13,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import sdf
-from .glsl import FAR, inverse_rotation
-from .model import Scene, SceneObject
+from shadertoy_local import sdf
+from shadertoy_local.scene.glsl import FAR, inverse_rotation
+from shadertoy_local.scene.model import Scene, SceneObject
 
 
 def _object_distance(obj: SceneObject, p: np.ndarray, time: float) -> np.ndarray:

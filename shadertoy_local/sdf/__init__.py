@@ -12,8 +12,16 @@ Example:
     array([1.])
 """
 
-from .camera import cameraPixelAngle, orbitAngles, orbitCamera, orbitPosition, pixel_rays, rayDirection, setCamera
-from .domain import (
+from shadertoy_local.sdf.camera import (
+    cameraPixelAngle,
+    orbitAngles,
+    orbitCamera,
+    orbitPosition,
+    pixel_rays,
+    rayDirection,
+    setCamera,
+)
+from shadertoy_local.sdf.domain import (
     bend_lipschitz,
     opCheapBend,
     opElongate,
@@ -28,8 +36,8 @@ from .domain import (
     opTwist,
     twist_lipschitz,
 )
-from .fractals import apollonianTrap, mandelbulbTrap, sdApollonian, sdMandelbulb
-from .modifiers import (
+from shadertoy_local.sdf.fractals import apollonianTrap, mandelbulbTrap, sdApollonian, sdMandelbulb
+from shadertoy_local.sdf.modifiers import (
     opDisplace,
     opExtrusion,
     opIntersectionMat,
@@ -42,8 +50,8 @@ from .modifiers import (
     opSubtractionMat,
     opUnionMat,
 )
-from .noise import fbm, fbm_lipschitz, gradientNoise, hashCell, hashToFloat, pcgHash, valueNoise
-from .operators import (
+from shadertoy_local.sdf.noise import fbm, fbm_lipschitz, gradientNoise, hashCell, hashToFloat, pcgHash, valueNoise
+from shadertoy_local.sdf.operators import (
     opIntersection,
     opSmoothIntersection,
     opSmoothSubtraction,
@@ -52,8 +60,8 @@ from .operators import (
     opUnion,
     opXor,
 )
-from .planar import sdBox2D, sdCircle, sdSegment
-from .primitives import (
+from shadertoy_local.sdf.planar import sdBox2D, sdCircle, sdSegment
+from shadertoy_local.sdf.primitives import (
     sdBox,
     sdBoxFrame,
     sdCappedCone,
@@ -86,7 +94,7 @@ from .primitives import (
     udQuad,
     udTriangle,
 )
-from .quat import (
+from shadertoy_local.sdf.quat import (
     qConjugate,
     qFromAxisAngle,
     qFromEuler,

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, last_axis
+from shadertoy_local.sdf._common import Array, ArrayLike, last_axis
 
 # The GLSL's #ifndef defaults (radians): angles while the mouse was never pressed, and the largest |pitch|.
 CAMERA_ORBIT_YAW = 0.0

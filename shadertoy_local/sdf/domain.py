@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, Vec, points, vec
+from shadertoy_local.sdf._common import Array, ArrayLike, Vec, points, vec
 
 
 def opElongate(p: ArrayLike, h: Vec) -> Array:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, points
+from shadertoy_local.sdf._common import Array, ArrayLike, points
 
 MANDELBULB_ITERATIONS = 15
 MANDELBULB_BAILOUT = 256.0       # on |w|^2

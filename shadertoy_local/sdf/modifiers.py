@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, points
-from .operators import opSmoothIntersection, opSmoothSubtraction, opSmoothUnion
+from shadertoy_local.sdf._common import Array, ArrayLike, points
+from shadertoy_local.sdf.operators import opSmoothIntersection, opSmoothSubtraction, opSmoothUnion
 
 
 def _dist(d: ArrayLike) -> Array:

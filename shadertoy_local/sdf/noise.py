@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ._common import Array, ArrayLike
+from shadertoy_local.sdf._common import Array, ArrayLike
 
 UintArray = npt.NDArray[np.uint32]
 

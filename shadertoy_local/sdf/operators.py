@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike
+from shadertoy_local.sdf._common import Array, ArrayLike
 
 
 def opUnion(d1: ArrayLike, d2: ArrayLike) -> Array:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, Vec, box_excess, length, points, segment, vec
+from shadertoy_local.sdf._common import Array, ArrayLike, Vec, box_excess, length, points, segment, vec
 
 
 def sdCircle(p: ArrayLike, r: float) -> Array:

@@ -9,7 +9,7 @@ from typing import overload
 
 import numpy as np
 
-from ._common import Array, ArrayLike, Vec, box_excess, length, points, segment, vec
+from shadertoy_local.sdf._common import Array, ArrayLike, Vec, box_excess, length, points, segment, vec
 
 _INV_SQRT3 = 1.0 / np.sqrt(3.0)
 

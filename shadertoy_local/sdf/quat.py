@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Array, ArrayLike, last_axis
+from shadertoy_local.sdf._common import Array, ArrayLike, last_axis
 
 
 def _quat(q: ArrayLike) -> Array:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._common import Array, Vec, points, vec
+from shadertoy_local.sdf._common import Array, Vec, points, vec
 
 DistanceFunction = Callable[[Array], Array]
 

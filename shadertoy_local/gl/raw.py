@@ -1,0 +1,120 @@
+"""The few OpenGL calls moderngl does not offer, through ctypes: attaching a cubemap face to a framebuffer
+(Cube A renders into cube faces) and blitting a sub-rectangle (a resized buffer keeps its bottom-left content).
+
+The entry points come from libglvnd's libOpenGL/libGL, whose functions dispatch to the current context, so they
+work for EGL (headless) and GLX (window) contexts alike.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+from functools import cache
+from typing import Any
+
+from shadertoy_local.errors import ContextError
+
+GL_FRAMEBUFFER = 0x8D40
+GL_READ_FRAMEBUFFER = 0x8CA8
+GL_DRAW_FRAMEBUFFER = 0x8CA9
+GL_COLOR_ATTACHMENT0 = 0x8CE0
+GL_TEXTURE_CUBE_MAP_POSITIVE_X = 0x8515
+GL_COLOR_BUFFER_BIT = 0x4000
+GL_NEAREST = 0x2600
+GL_FRAMEBUFFER_BINDING = 0x8CA6
+
+
+@cache
+def _lib() -> ctypes.CDLL:
+    for name in ("OpenGL", "GL"):
+        found = ctypes.util.find_library(name)
+        for candidate in ([found] if found else []) + [f"lib{name}.so.0", f"lib{name}.so.1"]:
+            try:
+                return ctypes.CDLL(candidate)
+            except OSError:
+                continue
+    raise ContextError("cannot load libOpenGL or libGL for the calls moderngl lacks (Cube A, buffer resize): "
+                       "install libopengl0 or libgl1 (Debian/Ubuntu)")
+
+
+def _fn(name: str, *argtypes: type) -> Any:
+    f = getattr(_lib(), name)
+    f.argtypes = list(argtypes)
+    f.restype = None
+    return f
+
+
+def attach_cube_face(framebuffer_glo: int, cube_glo: int, face: int) -> None:
+    """Make face 0-5 (+X, -X, +Y, -Y, +Z, -Z) of a cube texture the framebuffer's colour attachment 0."""
+    u = ctypes.c_uint
+    bind = _fn("glBindFramebuffer", u, u)
+    attach = _fn("glFramebufferTexture2D", u, u, u, u, ctypes.c_int)
+    previous = ctypes.c_int(0)
+    get = _fn("glGetIntegerv", u, ctypes.POINTER(ctypes.c_int))
+    get(GL_FRAMEBUFFER_BINDING, ctypes.byref(previous))
+    bind(GL_FRAMEBUFFER, framebuffer_glo)
+    attach(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, cube_glo, 0)
+    bind(GL_FRAMEBUFFER, previous.value)
+
+
+def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> None:
+    """Copy the bottom-left width x height pixels of one framebuffer to the same place in another, unscaled."""
+    u, i = ctypes.c_uint, ctypes.c_int
+    bind = _fn("glBindFramebuffer", u, u)
+    blit = _fn("glBlitFramebuffer", i, i, i, i, i, i, i, i, u, u)
+    previous = ctypes.c_int(0)
+    get = _fn("glGetIntegerv", u, ctypes.POINTER(ctypes.c_int))
+    get(GL_FRAMEBUFFER_BINDING, ctypes.byref(previous))
+    bind(GL_READ_FRAMEBUFFER, src_glo)
+    bind(GL_DRAW_FRAMEBUFFER, dst_glo)
+    blit(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST)
+    bind(GL_FRAMEBUFFER, previous.value)
+
+
+def finish() -> None:
+    """glFinish through ctypes: unlike moderngl's ctx.finish(), it releases the GIL while the GPU works, so a
+    watchdog thread can still act (report, save a recording, exit) during a frame that runs for seconds."""
+    _fn("glFinish")()
+
+
+GL_TIME_ELAPSED = 0x88BF
+GL_TIMESTAMP = 0x8E28
+GL_QUERY_RESULT = 0x8866
+
+
+class TimerQuery:
+    """A GL timer query read as 64 bits (glGetQueryObjectui64v): moderngl's Query.elapsed reads 32 bits, so a
+    frame over 2^32 ns (4294.967295 ms) came back wrapped. `with query:` times what the block submits; `result_ns`
+    waits for the result; release() deletes the GL object. Needs a current context (as every call here)."""
+
+    def __init__(self) -> None:
+        u = ctypes.c_uint
+        self._begin = _fn("glBeginQuery", u, u)
+        self._end = _fn("glEndQuery", u)
+        self._counter = _fn("glQueryCounter", u, u)
+        self._result = _fn("glGetQueryObjectui64v", u, u, ctypes.POINTER(ctypes.c_uint64))
+        ids = (u * 1)()
+        _fn("glGenQueries", ctypes.c_int, ctypes.POINTER(u))(1, ids)
+        self.glo = int(ids[0])
+
+    def __enter__(self) -> TimerQuery:
+        self._begin(GL_TIME_ELAPSED, self.glo)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._end(GL_TIME_ELAPSED)
+
+    def timestamp(self) -> None:
+        """Record the GPU's clock (GL_TIMESTAMP, ns) when the commands before this call have completed."""
+        self._counter(self.glo, GL_TIMESTAMP)
+
+    @property
+    def result_ns(self) -> int:
+        """The elapsed (or timestamp) nanoseconds, all 64 bits; waits until the GPU has it."""
+        value = ctypes.c_uint64(0)
+        self._result(self.glo, GL_QUERY_RESULT, ctypes.byref(value))
+        return int(value.value)
+
+    def release(self) -> None:
+        ids = (ctypes.c_uint * 1)(self.glo)
+        _fn("glDeleteQueries", ctypes.c_int, ctypes.POINTER(ctypes.c_uint))(1, ids)

@@ -1,0 +1,1 @@
+"""Measurements: bench, accuracy sweeps, error metrics, march probes and plots."""

@@ -1,0 +1,445 @@
+"""Speed against error for a scene or a library shader: sweep the marcher's settings, measure each configuration's
+cost and its error against a reference, and mark the Pareto front (raymarching.md sections 3 to 5).
+
+- Reference: a scene file has a true one (its float64 twin traced by sdf.trace.reference_march from the scene's
+  camera); a shader that marches with raymarch.glsl is measured against itself at extreme settings (4000 steps,
+  a hit threshold of 0.01 pixel, no over-relaxation, step scale 0.5, 8 refinement steps): a "self-reference".
+  The reference colour (for PSNR) is always that extreme render.
+- Per configuration: probe.probe_march's per-pixel outputs give the error metrics (metrics.py) and the cost in
+  map() evaluations and iterations; bench.py's timer queries give GPU ms (host ms too, the figure to read on a
+  CPU renderer).
+- error score: the largest of each metric divided by its quality target (PSNR as 10^((target - psnr) / 20)); a
+  configuration meets the target when the score is at most 1 and nothing is non-finite. The Pareto front is over
+  (map() evaluations per pixel, error score).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any
+
+import numpy as np
+
+from shadertoy_local.errors import ProjectError
+from shadertoy_local.frame import FrameState
+from shadertoy_local.measure.metrics import (
+    depth_error_px,
+    false_hits_pct,
+    holes_pct,
+    normal_error_deg,
+    percentile,
+    warp_cost,
+)
+from shadertoy_local.measure.probe import MarchProbe, probe_march
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from shadertoy_local.gl.build import BuildOptions
+
+# Short sweep keys and the values they take by name.
+SWEEP_KEYS = {
+    "max_steps": "RM_MAX_STEPS", "eps": "RM_EPS_PIXELS", "omega": "RM_OMEGA", "step_scale": "RM_STEP_SCALE",
+    "refine": "RM_REFINE", "normal": "RM_NORMAL", "normal_eps": "RM_NORMAL_EPS_PIXELS", "shadow": "RM_SHADOW",
+    "budget": "RM_BUDGET_POLICY", "shadow_steps": "RM_SHADOW_STEPS",
+}
+NAMED_VALUES = {
+    "RM_NORMAL": {"tetra": "RM_NORMAL_TETRA", "central": "RM_NORMAL_CENTRAL"},
+    "RM_SHADOW": {"classic": "RM_SHADOW_CLASSIC", "improved": "RM_SHADOW_IMPROVED"},
+    "RM_BUDGET_POLICY": {"miss": "RM_BUDGET_MISS", "last": "RM_BUDGET_LAST", "best": "RM_BUDGET_BEST"},
+}
+INTEGER_KEYS = {"RM_MAX_STEPS": 1, "RM_REFINE": 0, "RM_SHADOW_STEPS": 1}  # and their smallest values
+DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
+# The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
+# the budget runs out, no refinement.
+CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
+           "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0"}
+EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_OMEGA": "1.0", "RM_STEP_SCALE": "0.5",
+           "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
+OUTPUT_FILES = ("report.md", "results.csv", "results.json", "pareto.png")  # what write_outputs writes
+
+
+@dataclass(frozen=True)
+class QualityTarget:
+    holes_pct: float = 0.01
+    false_hits_pct: float = 0.01
+    depth_err_px_p99: float = 0.5
+    normal_err_deg_p95: float = 1.0
+    psnr_db: float = 40.0
+
+    @classmethod
+    def parse(cls, text: str | None) -> QualityTarget:
+        """'holes=0.01,depth=0.5,normal=1,psnr=40,false=0.01' (any subset)."""
+        names = {"holes": "holes_pct", "false": "false_hits_pct", "depth": "depth_err_px_p99",
+                 "normal": "normal_err_deg_p95", "psnr": "psnr_db"}
+        values: dict[str, float] = {}
+        for item in (text or "").split(","):
+            if not item.strip():
+                continue
+            key, sep, value = item.partition("=")
+            if not sep or key.strip() not in names:
+                raise ProjectError(f"--target {item!r}: expected NAME=VALUE with NAME one of {', '.join(names)}")
+            try:
+                number = float(value)
+            except ValueError:
+                raise ProjectError(f"--target {item!r}: {value!r} is not a number") from None
+            if not math.isfinite(number) or number <= 0:
+                raise ProjectError(f"--target {item!r}: the value must be a positive number")
+            values[names[key.strip()]] = number
+        return cls(**values)
+
+
+def parse_sweep(items: Sequence[str]) -> list[dict[str, str]]:
+    """Configurations from KEY=V1,V2,... items (the cartesian product), as {RM_NAME: value} defines."""
+    axes: list[tuple[str, list[str]]] = []
+    for item in items:
+        key, sep, values = item.partition("=")
+        key = key.strip()
+        name = SWEEP_KEYS.get(key, key)
+        if not sep or not values.strip():
+            raise ProjectError(f"--sweep {item!r}: expected KEY=V1,V2,... e.g. omega=1.0,1.2")
+        if not name.startswith("RM_") or not name.replace("_", "").isalnum():
+            raise ProjectError(f"--sweep {item!r}: unknown key {key!r}: use an RM_* define or one of "
+                               + ", ".join(SWEEP_KEYS))
+        if any(name == n for n, _ in axes):
+            raise ProjectError(f"--sweep {item!r}: {key} is swept twice")
+        parsed = []
+        for v in values.split(","):
+            v = v.strip()
+            named = NAMED_VALUES.get(name, {})
+            if v in named:
+                parsed.append(named[v])
+                continue
+            if named and v in named.values():
+                parsed.append(v)
+                continue
+            try:
+                number = float(v)
+            except ValueError:
+                choices = f" (or one of {', '.join(named)})" if named else ""
+                raise ProjectError(f"--sweep {item!r}: {v!r} is not a number{choices}") from None
+            if not math.isfinite(number) or number < 0:
+                raise ProjectError(f"--sweep {item!r}: {v!r} must be a finite number >= 0")
+            if name in INTEGER_KEYS:
+                if number != int(number) or number < INTEGER_KEYS[name]:
+                    raise ProjectError(f"--sweep {item!r}: {name} takes whole numbers >= {INTEGER_KEYS[name]}, "
+                                       f"got {v!r}")
+                parsed.append(str(int(number)))
+            else:
+                parsed.append(repr(number))
+        axes.append((name, parsed))
+    return [dict(zip((n for n, _ in axes), combo, strict=True)) for combo in itertools.product(*(v for _, v in axes))]
+
+
+def config_label(defines: dict[str, str]) -> str:
+    short = {v: k for k, v in SWEEP_KEYS.items()}
+    named = {v: k for table in NAMED_VALUES.values() for k, v in table.items()}
+    return " ".join(f"{short.get(k, k)}={named.get(v, v)}" for k, v in defines.items()) or "defaults"
+
+
+@dataclass
+class Reference:
+    kind: str                # "float64 twin" or "self-reference"
+    hit: np.ndarray
+    t: np.ndarray            # inf where there is no hit
+    normal: np.ndarray
+    closest: np.ndarray      # how near each missing ray passes a surface
+    color: np.ndarray
+    pixel_angle: float
+
+
+def _is_scene(target: str) -> bool:
+    from shadertoy_local.project.loaders import is_scene_file
+
+    p = Path(target)
+    return p.suffix.lower() in (".toml", ".json") and p.is_file() and is_scene_file(p)
+
+
+def check_marches(target: str, options: BuildOptions | None = None) -> None:
+    """ProjectError unless a shader target marches with raymarch.glsl: the probe reads the library's debug
+    outputs (RM_OUT_MARCH ...), which a shader without it does not have (scene files always do)."""
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.source.assembly import expand_includes
+
+    if _is_scene(target):
+        return
+    project = load(target, options)
+    parts = [p for p in (project.common, project.image.source) if p is not None]
+    dirs = options.include_dirs if options else ()
+    text = "\n".join(expand_includes(p, dirs) for p in parts)
+    if not re.search(r"^\s*#\s*define\s+RM_OUT_MARCH\b", text, re.M):
+        raise ProjectError(f"{target}: does not march with the library's raymarch.glsl (no #include "
+                           "<raymarch.glsl>), so there is no march to measure: accuracy takes a scene file or a "
+                           "shader that uses raymarch.glsl")
+
+
+def check_output_dir(out_dir: str | os.PathLike[str]) -> Path:
+    """The report folder, checked before any work: a file in its place would fail only after the whole sweep."""
+    out = Path(out_dir)
+    existing = next(p for p in (out, *out.absolute().parents) if p.exists())  # the folder to be made goes here
+    if not existing.is_dir():
+        raise ProjectError(f"-o {out}: {existing} is a file, not a folder: give a folder for report.md, "
+                           "results.csv, results.json and pareto.png")
+    return out
+
+
+def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context,
+                  options: BuildOptions | None = None) -> Reference:
+    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx, options=options)
+    if not _is_scene(target):
+        angle = _pixel_angle(target, size, ctx, state, options)
+        return Reference("self-reference", extreme.hit, np.where(extreme.hit, extreme.t, np.inf).astype(float),
+                         extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle)
+    from shadertoy_local.scene import load_scene, scene_distance
+    from shadertoy_local.sdf.camera import pixel_rays
+    from shadertoy_local.sdf.trace import gradient, reference_march
+
+    scene = load_scene(target)
+    w, h = size
+    ro, rd = pixel_rays(size, scene.camera.position, scene.camera.target, scene.camera.focal_length,
+                        math.radians(scene.camera.roll))
+    f = scene_distance(scene)
+
+    def at_time(p: np.ndarray) -> np.ndarray:
+        return f(p, time=state.time)
+
+    ref = reference_march(at_time, ro, rd, tmax=scene.march.max_distance,
+                          lipschitz=1.0 / scene.march.step_scale, rel_eps=1e-7, max_steps=50_000)
+    p_hit = ro + rd * np.where(ref.hit, ref.t, 0.0)[:, None]
+    g = gradient(at_time, p_hit, 1e-5)
+    n = g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-30)
+    shape2 = (h, w)
+    return Reference("float64 twin", ref.hit.reshape(shape2), ref.t.reshape(shape2), n.reshape(h, w, 3),
+                     ref.closest.reshape(shape2), extreme.color, 2.0 / (scene.camera.focal_length * h))
+
+
+def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, state: FrameState,
+                 options: BuildOptions | None = None) -> float:
+    """RM_PIXEL_ANGLE as the shader computes it, read back through a one-pixel probe of its own defines."""
+    from shadertoy_local.gl.build import load
+    from shadertoy_local.output.headless import render
+
+    project = load(target, options)
+    image = project.image
+    text = re.sub(r"\bvoid\s+mainImage\s*\(", "void shadertoyLocalProbedImage(", image.source.text, count=1)
+    text += "\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(RM_PIXEL_ANGLE, 0.0, 0.0, 1.0); }\n"
+    from shadertoy_local.source.assembly import ShaderSource
+
+    src = ShaderSource(text, image.source.path, image.source.base_dir)
+    value = render(src, FrameState(size=size, time=state.time), target="rgba32f", ctx=ctx, options=options)[0, 0, 0]
+    return float(value)
+
+
+@dataclass
+class Row:
+    config: str
+    defines: dict[str, str]
+    baseline: bool = False
+    values: dict[str, Any] = field(default_factory=dict)
+
+
+def measure(probe: MarchProbe, ref: Reference) -> dict[str, Any]:
+    hit = probe.hit
+    t = np.where(hit, probe.t, np.inf).astype(float)
+    footprint_ref = np.where(ref.hit, ref.t, 1.0) * ref.pixel_angle
+    footprint_test = np.where(hit, t, 1.0) * ref.pixel_angle
+    both = hit & ref.hit
+    depth = depth_error_px(t, ref.t, footprint_ref, both)
+    # Pixels where either side computed no normal (a shader that never calls rmNormal) are not judged.
+    has_normals = (np.linalg.norm(probe.normal, axis=-1) > 0.5) & (np.linalg.norm(ref.normal, axis=-1) > 0.5)
+    normals = normal_error_deg(probe.normal.astype(float), ref.normal, both & has_normals)
+    colour = np.clip(np.nan_to_num(probe.color, nan=0.0), 0.0, 1.0)
+    ref_colour = np.clip(ref.color, 0.0, 1.0)
+    mse = float(np.mean((colour - ref_colour) ** 2))
+    return {
+        "evals_per_pixel": float(probe.evals.mean()),
+        "iterations_mean": float(probe.steps.mean()),
+        "iterations_p95": percentile(probe.steps.astype(float), 95),
+        "warp_cost": warp_cost(probe.steps),
+        "holes_pct": holes_pct(hit, ref.hit),
+        "false_hits_pct": false_hits_pct(hit, ref.hit, ref.closest, footprint_test),
+        "false_hits_any_pct": false_hits_pct(hit, ref.hit),
+        "depth_err_px_p99": percentile(depth, 99),
+        "depth_err_px_mean": float(depth.mean()) if depth.size else 0.0,
+        "normal_err_deg_p95": percentile(normals, 95),
+        "psnr_db": 99.0 if mse == 0.0 else min(99.0, 10.0 * math.log10(1.0 / mse)),
+        "nonfinite": probe.nonfinite(),
+        "exhausted_pct": 100.0 * float(probe.exhausted.mean()),
+    }
+
+
+def error_score(values: dict[str, Any], target: QualityTarget) -> float:
+    if values["nonfinite"]:
+        return math.inf
+    ratios = [values["holes_pct"] / target.holes_pct, values["false_hits_pct"] / target.false_hits_pct,
+              values["depth_err_px_p99"] / target.depth_err_px_p99,
+              values["normal_err_deg_p95"] / target.normal_err_deg_p95,
+              10.0 ** ((target.psnr_db - values["psnr_db"]) / 20.0)]
+    return max(ratios)
+
+
+def pareto(points: Sequence[tuple[float, float]]) -> list[bool]:
+    """For each (cost, error): whether no other point is at least as good on both and better on one."""
+    out = []
+    for i, (c, e) in enumerate(points):
+        dominated = any((c2 <= c and e2 <= e) and (c2 < c or e2 < e) for j, (c2, e2) in enumerate(points) if j != i)
+        out.append(not dominated)
+    return out
+
+
+@dataclass
+class AccuracyReport:
+    target_path: str
+    reference: str
+    renderer: str
+    size: tuple[int, int]
+    time: float
+    quality: QualityTarget
+    rows: list[Row]
+
+    def cheapest_meeting(self) -> Row | None:
+        ok = [r for r in self.rows if r.values["meets_target"]]
+        return min(ok, key=lambda r: r.values["evals_per_pixel"]) if ok else None
+
+    def to_json(self) -> dict[str, Any]:
+        best = self.cheapest_meeting()
+        return {"target": self.target_path, "reference": self.reference, "renderer": self.renderer,
+                "size": list(self.size), "time": self.time, "quality_target": self.quality.__dict__,
+                "cheapest_meeting_target": best.config if best else None,
+                "rows": [{"config": r.config, "defines": r.defines, "baseline": r.baseline, **r.values}
+                         for r in self.rows]}
+
+
+COLUMNS = ("config", "evals_per_pixel", "iterations_mean", "iterations_p95", "warp_cost", "gpu_ms", "host_ms",
+           "holes_pct", "false_hits_pct", "depth_err_px_p99", "normal_err_deg_p95", "psnr_db", "nonfinite",
+           "exhausted_pct", "error_score", "pareto", "meets_target")
+
+
+def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, str]] | None = None,
+                 size: tuple[int, int] = (320, 180), time: float = 0.0, quality: QualityTarget | None = None,
+                 timing_frames: int = 5, ctx: moderngl.Context | None = None, include_baseline: bool = True,
+                 progress: Any = None, options: BuildOptions | None = None) -> AccuracyReport:
+    """Sweep `configs` over `target` (see the module docstring); `options` (include dirs, defines under the
+    sweep's, GLSL version, time wrap) apply to every render and timing."""
+    from shadertoy_local.gl.build import BuildOptions, load
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.measure.bench import bench
+
+    gl = ctx or headless_context()
+    quality = quality or QualityTarget()
+    target = os.fspath(target)
+    state = FrameState(size=size, time=time)
+    options = options or BuildOptions()
+    check_marches(target, options)
+    ref = reference_for(target, size, state, gl, options)
+    configs = list(configs) if configs is not None else parse_sweep(DEFAULT_SWEEP)
+    todo = [(config_label(c), c, False) for c in configs]
+    if include_baseline:
+        todo.insert(0, ("classic baseline", dict(CLASSIC), True))
+    rows = []
+    project = load(target, options)
+    for i, (label, defines, is_baseline) in enumerate(todo):
+        if progress:
+            progress(i, len(todo), label)
+        probe = probe_march(target, size, defines=defines, state=state, ctx=gl, options=options)
+        values = measure(probe, ref)
+        timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time,
+                       options=options.with_defines(defines))
+        values["gpu_ms"] = timing.gpu_ms.median
+        values["host_ms"] = timing.host_ms.median
+        values["error_score"] = error_score(values, quality)
+        values["meets_target"] = bool(values["error_score"] <= 1.0)
+        rows.append(Row(label, defines, is_baseline, values))
+    front = pareto([(r.values["evals_per_pixel"], r.values["error_score"]) for r in rows])
+    for r, on_front in zip(rows, front, strict=True):
+        r.values["pareto"] = bool(on_front)
+    renderer = gl.info["GL_RENDERER"]
+    if ctx is None:
+        gl.release()
+    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows)
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else ""
+    if isinstance(v, float):
+        return "inf" if math.isinf(v) else f"{v:.3g}"
+    return str(v)
+
+
+def table(report: AccuracyReport) -> str:
+    cols = ("config", "evals_per_pixel", "gpu_ms", "host_ms", "holes_pct", "false_hits_pct", "depth_err_px_p99",
+            "normal_err_deg_p95", "psnr_db", "exhausted_pct", "error_score", "pareto", "meets_target")
+    heads = ("config", "evals/px", "GPU ms", "host ms", "holes %", "false %", "depth p99 px", "normal p95 deg",
+             "PSNR dB", "exhausted %", "error", "front", "meets")
+    cells = [[_cell(r.config)] + [_cell(r.values[c]) for c in cols[1:]] for r in report.rows]
+    widths = [max(len(h), *(len(row[i]) for row in cells)) for i, h in enumerate(heads)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True))]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
+    return "\n".join(lines)
+
+
+def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str], *, replace: bool = True) -> list[Path]:
+    """report.md, results.csv, results.json and pareto.png in out_dir, each written whole through a temporary
+    file; `replace=False` never replaces an existing one (encode.commit: the new file is kept beside it)."""
+    import io
+
+    from shadertoy_local.measure.plot import PlotPoint, pareto_plot
+    from shadertoy_local.output.files import atomic_write, commit, part_file
+
+    out = check_output_dir(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+
+    def write_text(name: str, text: str) -> None:
+        data = text.encode("utf-8")
+
+        def write(f: IO[bytes]) -> None:
+            f.write(data)
+
+        atomic_write(out / name, write, replace=replace)
+
+    data = report.to_json()
+    write_text("results.json", json.dumps(data, indent=1, allow_nan=True) + "\n")
+    rows = io.StringIO(newline="")
+    writer = csv.writer(rows)
+    writer.writerow(COLUMNS)
+    for r in report.rows:
+        writer.writerow([r.config] + [r.values[c] for c in COLUMNS[1:]])
+    write_text("results.csv", rows.getvalue())
+    points = [PlotPoint(r.values["evals_per_pixel"], max(r.values["error_score"], 1e-3), r.config,
+                        r.values["pareto"], r.values["meets_target"], r.baseline) for r in report.rows
+              if math.isfinite(r.values["error_score"])]
+    fd, tmp = part_file(out / "pareto.png")  # the plot is drawn into a part file, then committed as the others
+    os.close(fd)
+    try:
+        pareto_plot(points, tmp, title=f"{Path(report.target_path).name}: cost against error "
+                    f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.renderer})",
+                    xlabel="map() evaluations per pixel", ylabel="error score (1 = quality target)")
+        commit(tmp, out / "pareto.png", replace=replace)
+    finally:
+        tmp.unlink(missing_ok=True)
+    best = report.cheapest_meeting()
+    baseline = next((r for r in report.rows if r.baseline), None)
+    lines = [f"# Accuracy: {report.target_path}", "",
+             f"Reference: {report.reference}. Renderer: {report.renderer}. Size {report.size[0]}x{report.size[1]}, "
+             f"iTime {report.time:g}.", "",
+             "Quality target: " + ", ".join(f"{k} {v:g}" for k, v in report.quality.__dict__.items()) + ".", "",
+             f"Cheapest configuration that meets it: **{best.config}** ({best.values['evals_per_pixel']:.1f} map() "
+             f"evaluations per pixel)" if best else "No configuration meets the target.", ""]
+    if best and baseline:
+        lines += [f"Against the classic baseline ({baseline.values['evals_per_pixel']:.1f} evaluations per pixel, "
+                  f"error score {baseline.values['error_score']:.3g}): "
+                  f"{baseline.values['evals_per_pixel'] / best.values['evals_per_pixel']:.2f}x fewer evaluations, "
+                  f"{baseline.values['gpu_ms'] / max(best.values['gpu_ms'], 1e-9):.2f}x the GPU ms ratio, "
+                  f"{baseline.values['host_ms'] / max(best.values['host_ms'], 1e-9):.2f}x the host ms ratio.", ""]
+    lines += ["![cost against error](pareto.png)", "", "```text", table(report), "```", ""]
+    write_text("report.md", "\n".join(lines))
+    return [out / n for n in OUTPUT_FILES]

@@ -1,0 +1,209 @@
+"""Writers for rendered frames: PNG (8-bit, what the shader showed) and .npy (float32, exact values).
+
+Every writer checks the destination first and writes through a temporary file in the same folder that is
+renamed into place, so a failed or interrupted write never leaves a half-written file behind.
+
+Temporary files are named `.NAME.PID-XXXX.part.EXT` (PID: the writing process). A process killed outright
+(SIGKILL, power loss) cannot remove its own; `stale_parts` finds those of one output name whose process no
+longer exists, and the next recording to that name removes them and says so. A part file whose process still
+runs is left alone (it may be a recording in progress). The PID test assumes the folder is written from this
+machine only; on a folder shared between machines a live part file of another machine could look stale.
+
+`commit` puts a finished temporary file in place. Without `replace` it never replaces a file (a hard link is
+the no-replace rename; where links are unsupported an O_EXCL placeholder reserves the name): a file that
+appeared at the path after the caller checked it is kept, and the new file is kept beside it (`keep_beside`).
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import re
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from shadertoy_local.errors import OutputError
+
+IMAGE_SUFFIXES = (".png",)
+ARRAY_SUFFIXES = (".npy",)
+
+
+def check_output_path(path: str | os.PathLike[str], suffixes: tuple[str, ...]) -> Path:
+    """Validate an output path before any work is done; raise OutputError naming the path and the fix."""
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise OutputError(f"{path}: unknown output type {p.suffix or '(no extension)'!r}: "
+                          f"use one of {', '.join(suffixes)}")
+    if p.is_dir():
+        raise OutputError(f"{path}: is a directory: give a file name such as {p / ('out' + suffixes[0])}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise OutputError(f"{path}: folder {str(parent)!r} does not exist: create it first")
+    # Probe by creating a file: os.access says yes to root even on read-only mounts.
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".probe", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(f"{path}: folder {str(parent)!r} is not writable ({exc.strerror or exc}): "
+                          "choose a folder you can write to") from None
+    if p.exists() and not os.access(p, os.W_OK):
+        raise OutputError(f"{path}: exists and is not writable: choose another name or fix its permissions")
+    return p
+
+
+def new_file_mode() -> int:
+    """The mode a plain open() gives a new file (0666 less the umask); mkstemp's files are 0600."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def part_file(path: Path) -> tuple[int, Path]:
+    """Create the temporary file for `path` in its folder, named `.NAME.PID-XXXX.part.EXT`; (open fd, its path)."""
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}-", suffix=f".part{path.suffix}",
+                                dir=path.parent)
+    return fd, Path(name)
+
+
+def _part_pattern(name_pattern: str, suffix: str) -> re.Pattern[str]:
+    return re.compile(rf"\.(?P<name>{name_pattern})\.(?P<pid>\d+)-[a-z0-9_]+\.part{re.escape(suffix)}")
+
+
+def _process_exists(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def stale_parts(folder: Path, name_pattern: str, suffix: str) -> tuple[list[Path], list[tuple[Path, int]]]:
+    """Temporary files in `folder` of outputs whose name matches the regex `name_pattern`: (those whose writing
+    process no longer exists, (those whose process runs, its pid))."""
+    pattern = _part_pattern(name_pattern, suffix)
+    stale: list[Path] = []
+    running: list[tuple[Path, int]] = []
+    try:
+        entries = sorted(folder.iterdir())
+    except OSError:
+        return stale, running
+    for entry in entries:
+        m = pattern.fullmatch(entry.name)
+        if m is None or not entry.is_file():
+            continue
+        pid = int(m["pid"])
+        if _process_exists(pid):
+            running.append((entry, pid))
+        else:
+            stale.append(entry)
+    return stale, running
+
+
+def remove_stale_parts(folder: Path, name_pattern: str, suffix: str) -> list[str]:
+    """Remove the stale temporary files `stale_parts` finds; one note per file removed or left alone."""
+    stale, running = stale_parts(folder, name_pattern, suffix)
+    notes = []
+    for part in stale:
+        try:
+            part.unlink()
+            notes.append(f"removed {part}, left by an interrupted recording (its process no longer exists)")
+        except OSError as exc:
+            notes.append(f"cannot remove {part}, left by an interrupted recording: {exc.strerror or exc}")
+    for part, pid in running:
+        notes.append(f"{part} belongs to process {pid}, which still runs (another recording to this name?): "
+                     "left alone")
+    return notes
+
+
+_NO_LINKS = {errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EXDEV, errno.EMLINK, errno.ENOSYS, errno.EACCES}
+
+
+def _place_new(tmp: Path, path: Path) -> None:
+    """Put tmp at path only if nothing is there (FileExistsError otherwise), atomically where links work."""
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        raise
+    except OSError as exc:
+        if exc.errno not in _NO_LINKS:
+            raise
+        # No hard links here (FAT, some network shares): reserve the name with O_EXCL, then rename onto it.
+        os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.replace(tmp, path)
+        return
+    os.unlink(tmp)
+
+
+def keep_beside(tmp: Path, path: Path) -> Path:
+    """Move tmp to the first free name NAME.new.EXT, NAME.new2.EXT, ... beside path; returns that name."""
+    for n in range(1, 1000):
+        kept = path.with_name(f"{path.stem}.new{n if n > 1 else ''}{path.suffix}")
+        try:
+            _place_new(tmp, kept)
+            return kept
+        except FileExistsError:
+            continue
+    raise OutputError(f"{path}: no free name to keep the new file under: it stays at {tmp}")
+
+
+def commit(tmp: Path, path: Path, *, replace: bool, mode: int | None = None) -> None:
+    """Put the finished temporary file tmp at path (see the module docstring); OutputError if, without `replace`,
+    a file is there: the new one is kept beside it and the message names both."""
+    os.chmod(tmp, new_file_mode() if mode is None else mode)  # mkstemp makes files private (0600)
+    if replace:
+        os.replace(tmp, path)
+        return
+    try:
+        _place_new(tmp, path)
+    except FileExistsError:
+        kept = keep_beside(tmp, path)
+        raise OutputError(f"{path} appeared while this was being written (another program or run made it) and "
+                          f"was left as it is: the new file is {kept} (pass --force to replace instead)") from None
+
+
+def atomic_write(path: Path, write: Callable[[IO[bytes]], None], *, replace: bool = True) -> None:
+    """Write through a temporary file in the same folder, renamed into place; OutputError on failure.
+
+    `replace=False`: never replace an existing file (see `commit`)."""
+    tmp: Path | None = None
+    try:
+        fd, tmp = part_file(path)
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        commit(tmp, path, replace=replace, mode=path.stat().st_mode & 0o7777 if path.exists() else None)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None and tmp.exists():
+            tmp.unlink()
+
+
+def save_png(f: IO[bytes], rgba: np.ndarray) -> None:
+    """The PNG bytes of an (h, w, 4) uint8 image (row 0 on top) as RGB: the one encoding every PNG writer uses."""
+    from PIL import Image
+
+    Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB").save(f, format="PNG")
+
+
+def write_png(path: str | os.PathLike[str], rgba: np.ndarray, *, check: bool = True) -> Path:
+    """Write an (h, w, 4) uint8 image (row 0 on top) as an RGB PNG; the image pass's alpha is always 1.
+
+    `check=False` skips the destination checks (a caller writing many files checked the folder once).
+    """
+    p = check_output_path(path, IMAGE_SUFFIXES) if check else Path(path)
+    atomic_write(p, lambda f: save_png(f, rgba))
+    return p
+
+
+def write_npy(path: str | os.PathLike[str], array: np.ndarray) -> Path:
+    """Write a float32 (h, w, 4) array as .npy, unclamped."""
+    p = check_output_path(path, ARRAY_SUFFIXES)
+    atomic_write(p, lambda f: np.save(f, np.asarray(array, dtype=np.float32)))
+    return p

@@ -1,0 +1,379 @@
+"""Recording: frames picked by frame number (never by wall clock), read back through a ring of pixel buffers,
+encoded in a worker thread, and a valid file even when interrupted.
+
+Frame k of a recording has iTime = start + k/fps, iTimeDelta = 1/fps, iFrame = warmup + k, iFrameRate = fps.
+Warm-up frames j = 0..warmup-1 come first, not recorded, at iTime = start - (warmup - j)/fps. A frame range A:B
+renders (and discards) frames 0..A-1 after the warm-up, so frames A..B-1 are exactly those of the whole recording.
+
+The loop: draw frame k, start its readback into pixel buffer k % R (asynchronous on a GPU), then finish the
+readback of frame k-R+1 into a preallocated array and hand it to the encoder thread; arrays return to a free pool
+when written, so the loop allocates nothing per frame and waits only when the encoder falls behind.
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from shadertoy_local.errors import RenderError, UsageError
+from shadertoy_local.frame import FrameState, Vec4
+from shadertoy_local.gl.build import BuildOptions, build_renderer
+from shadertoy_local.gl.renderer import ProjectRenderer
+from shadertoy_local.gl.watchdog import Keeper, Watchdog
+from shadertoy_local.input import KeyTimeline, MouseState, MouseTimeline
+from shadertoy_local.output.video import FrameWriter, check_destination, open_writer
+from shadertoy_local.project.model import Project
+from shadertoy_local.source.assembly import vertex_shader
+
+if TYPE_CHECKING:
+    import moderngl
+
+RING = 3
+
+_DOWNSAMPLE = """#version 330 core
+uniform sampler2D big;
+uniform int k;
+out vec4 color;
+void main() {
+    ivec2 base = ivec2(gl_FragCoord.xy) * k;
+    vec4 sum = vec4(0.0);
+    for (int y = 0; y < k; y++)
+        for (int x = 0; x < k; x++)
+            sum += texelFetch(big, base + ivec2(x, y), 0);
+    color = sum / float(k * k);
+}
+"""
+
+
+@dataclass(frozen=True)
+class RecordOptions:
+    """What to record; see the module docstring for the timing rules."""
+
+    size: tuple[int, int] = (1280, 720)
+    fps: float = 60.0
+    frames: int = 300
+    start: float = 0.0
+    warmup: int = 0
+    ssaa: int = 1
+    frame_range: tuple[int, int] | None = None
+    date: Vec4 = (0.0, 0.0, 0.0, 0.0)
+    keys: KeyTimeline | None = None
+    mouse: MouseTimeline | None = None
+    codec: str | None = None
+    crf: int | None = None
+    pix_fmt: str | None = None
+    lossless: bool = False
+    force: bool = False
+
+    def __post_init__(self) -> None:
+        """Check every field at construction, naming it (UsageError / UsageTypeError), and normalise the types."""
+        from shadertoy_local import validate as v
+        from shadertoy_local.errors import UsageError, UsageTypeError
+
+        def put(name: str, value: object) -> None:
+            object.__setattr__(self, name, value)
+
+        put("size", v.size("RecordOptions size", self.size))
+        fps = v.real("RecordOptions fps", self.fps)
+        if fps <= 0 or 1.0 / fps > v.FLOAT32_MAX:
+            raise UsageError(f"RecordOptions fps must be > 0 with iTimeDelta = 1/fps a float32 number "
+                             f"(fps >= 3e-39), got {self.fps!r}")
+        put("fps", fps)
+        put("warmup", v.whole("RecordOptions warmup", self.warmup))
+        # iFrame = warmup + k is a GLSL int: the last frame must still fit 32 bits.
+        put("frames", v.whole("RecordOptions frames", self.frames, minimum=1, maximum=v.INT32_MAX - self.warmup))
+        put("ssaa", v.whole("RecordOptions ssaa", self.ssaa, minimum=1, maximum=8))
+        put("start", v.real("RecordOptions start", self.start))
+        put("date", v.vector("RecordOptions date", self.date, 4))
+        if self.frame_range is not None:
+            if isinstance(self.frame_range, (str, bytes)) or not isinstance(self.frame_range, (tuple, list)) \
+                    or len(self.frame_range) != 2:
+                raise UsageTypeError(f"RecordOptions frame_range must be (A, B) or None, got {self.frame_range!r}")
+            a = v.whole("RecordOptions frame_range start", self.frame_range[0])
+            b = v.whole("RecordOptions frame_range end", self.frame_range[1])
+            if not 0 <= a < b <= self.frames:
+                raise RenderError(f"frame range {a}:{b} is outside the recording's frames 0:{self.frames}: "
+                                  "give A:B with 0 <= A < B <= the number of frames")
+            put("frame_range", (a, b))
+        if self.keys is not None:
+            v.instance("RecordOptions keys", self.keys, KeyTimeline, " (KeyTimeline.parse('A@2-5')) or None")
+        if self.mouse is not None:
+            v.instance("RecordOptions mouse", self.mouse, MouseTimeline, " (MouseTimeline.parse(...)) or None")
+        for name in ("codec", "pix_fmt"):
+            if getattr(self, name) is not None:
+                v.instance(f"RecordOptions {name}", getattr(self, name), str, " (an FFmpeg name) or None")
+        if self.crf is not None:
+            put("crf", v.whole("RecordOptions crf", self.crf, maximum=63))
+        for name in ("lossless", "force"):
+            v.instance(f"RecordOptions {name}", getattr(self, name), bool)
+
+    @property
+    def recorded(self) -> range:
+        """The recording's frame indices this run writes."""
+        return range(*self.frame_range) if self.frame_range else range(self.frames)
+
+    def state(self, k: int, mouse: Vec4) -> FrameState:
+        """The frame state of recording frame k (negative k: warm-up frames)."""
+        w, h = self.size
+        return FrameState(size=(w * self.ssaa, h * self.ssaa), time=self.start + k / self.fps,
+                          frame=self.warmup + k, time_delta=1.0 / self.fps, frame_rate=self.fps,
+                          mouse=tuple(v * self.ssaa for v in mouse), date=self.date)  # type: ignore[arg-type]
+
+
+@dataclass
+class RecordResult:
+    """How a recording ended."""
+
+    frames: int
+    interrupted: bool = False
+    seconds: float = 0.0
+    path: str = ""
+
+
+class FrameSource:
+    """Draws recording frames and reads them back through a ring of pixel buffers (no per-frame allocation)."""
+
+    def __init__(self, ctx: moderngl.Context, renderer: ProjectRenderer, options: RecordOptions) -> None:
+        self.ctx, self.renderer, self.options = ctx, renderer, options
+        w, h = options.size
+        self.mouse = MouseState()
+        # RGBA: reading 4 components is the fast path (RGB readback is often converted on the CPU).
+        self.pbos = [ctx.buffer(reserve=w * h * 4) for _ in range(RING)]
+        self.arrays = [np.empty((h, w, 4), np.uint8) for _ in range(RING + 1)]
+        self.free: queue.Queue[int] = queue.Queue()
+        for i in range(len(self.arrays)):
+            self.free.put(i)
+        self._down: tuple[Any, Any, Any] | None = None
+        if options.ssaa > 1:
+            import moderngl as mgl
+
+            prog = ctx.program(vertex_shader=vertex_shader("330"), fragment_shader=_DOWNSAMPLE)
+            out = ctx.framebuffer([ctx.texture((w, h), 4)])
+            self._down = (prog, ctx.vertex_array(prog, []), out)
+            self._mgl = mgl
+
+    def _inputs(self, k: int) -> Vec4:
+        index = self.options.warmup + k  # timelines count frames from the first warm-up frame
+        if self.options.keys is not None:
+            self.options.keys.apply(self.renderer.keyboard, index)
+        if self.options.mouse is not None:
+            self.options.mouse.apply(self.mouse, index)
+        return self.mouse.frame_value()
+
+    def draw(self, k: int) -> Any:
+        """Render recording frame k; returns the framebuffer holding the output-size image."""
+        state = self.options.state(k, self._inputs(k))
+        fbo = self.renderer.draw(state, "rgba8")
+        self.renderer.keyboard.end_frame()
+        if self._down is None:
+            return fbo
+        prog, vao, out = self._down
+        big: Any = fbo.color_attachments[0]
+        big.use(location=0)
+        out.use()
+        self.ctx.viewport = (0, 0, *self.options.size)
+        prog["big"].value = 0
+        prog["k"].value = self.options.ssaa
+        vao.render(mode=self._mgl.TRIANGLES, vertices=3)
+        return out
+
+    def frames(self, stop: Callable[[], bool]) -> Iterator[int]:
+        """Yield indices into `arrays` holding recorded frames (RGBA, bottom row first) in order."""
+        o = self.options
+        for k in range(-o.warmup, o.recorded.start):
+            self.draw(k)
+        pending: list[tuple[int, int]] = []  # (frame, pbo) whose readback has started
+        # Under a watchdog each pass has finished when draw() returns: nothing is left to overlap, and a frame
+        # handed over at once is a frame a forced stop keeps.
+        depth = 1 if self.renderer.after_pass is not None else RING
+        for k in o.recorded:
+            if stop():
+                break
+            fbo = self.draw(k)
+            slot = k % RING
+            fbo.read_into(self.pbos[slot], components=4, alignment=1)
+            pending.append((k, slot))
+            if len(pending) == depth:  # finish the oldest readback only when every pixel buffer is in flight
+                yield self._finish(pending.pop(0)[1])
+        while pending:
+            yield self._finish(pending.pop(0)[1])
+
+    def _finish(self, slot: int) -> int:
+        index = self.free.get()  # waits when the encoder holds every array
+        self.pbos[slot].read_into(self.arrays[index])
+        return index
+
+    def release(self) -> None:
+        for b in self.pbos:
+            b.release()
+        if self._down is not None:
+            prog, vao, out = self._down
+            self.renderer.targets.unbind()
+            vao.release()
+            prog.release()
+            for t in out.color_attachments:
+                t.release()
+            out.release()
+
+
+
+
+class _Encoder(threading.Thread):
+    """Writes frames handed over by index; returns each array to the pool when done."""
+
+    def __init__(self, writer: FrameWriter, source: FrameSource) -> None:
+        super().__init__(name="shadertoy-local-encode", daemon=True)
+        self.writer, self.source = writer, source
+        self.jobs: queue.Queue[int | None] = queue.Queue()
+        self.error: BaseException | None = None
+
+    def run(self) -> None:
+        while (index := self.jobs.get()) is not None:
+            try:
+                if self.error is None:
+                    self.writer.write(self.source.arrays[index][::-1])  # GL rows are bottom-up
+            except BaseException as exc:  # reported by the recording thread
+                self.error = exc
+            finally:
+                self.source.free.put(index)
+
+
+def record(ctx: moderngl.Context, project: Project, output: str, options: RecordOptions, *,
+           glsl_version: str = "300es", include_dirs: tuple[Path, ...] = (),
+           defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
+           progress: Callable[[int, int, float], None] | None = None,
+           watchdog: Watchdog | None = None, build: BuildOptions | None = None) -> RecordResult:
+    """Record `project` to `output` (any format video.open_writer knows); Ctrl-C/SIGTERM keep a valid file.
+
+    A watchdog (shadertoy_local.gl.watchdog) guards the recording: the CLI passes one (entered) with its
+    --frame-timeout; without one, a watchdog with no frame limit still answers signals. When a signal comes
+    while a frame keeps the GPU busy for more than a second, it saves the frames so far and ends the process
+    (exit code 130). `build` (a BuildOptions) replaces the glsl_version, include_dirs, defines and time_wrap
+    keywords.
+
+    Example:
+        >>> record(ctx, project, "out.mp4", RecordOptions(frames=120))  # doctest: +SKIP
+    """
+    check_destination(output, force=options.force, indices=options.recorded)
+    renderer = build_renderer(ctx, project, _build_options(build, glsl_version, include_dirs, defines, time_wrap))
+    try:
+        renderer.targets.check_size((options.size[0] * options.ssaa, options.size[1] * options.ssaa))
+        source = FrameSource(ctx, renderer, options)
+    except BaseException:
+        renderer.release()
+        raise
+    try:
+        writer = open_writer(output, options.size, options.fps, codec=options.codec, crf=options.crf,
+                             pix_fmt=options.pix_fmt, lossless=options.lossless, first_index=options.recorded.start,
+                             force=options.force)
+    except BaseException:
+        source.release()
+        renderer.release()
+        raise
+    if watchdog is not None:  # the caller's, already watching
+        return _record_frames(source, writer, output, options, watchdog, progress)
+    with Watchdog("shadertoy-local record") as dog:
+        return _record_frames(source, writer, output, options, dog, progress)
+
+
+def _record_frames(source: FrameSource, writer: FrameWriter, output: str, options: RecordOptions, dog: Watchdog,
+                   progress: Callable[[int, int, float], None] | None) -> RecordResult:
+    """The frame loop of record(): frames to the encoder thread until done or stopped, then the save."""
+    encoder = _Encoder(writer, source)
+    stopping = threading.Event()
+    dog.on_stop = lambda signum: stopping.set()
+    dog.attach(source.renderer)
+    shown = "stdout" if output == "-" else output
+
+    def finish() -> str:
+        encoder.jobs.put(None)
+        encoder.join()
+        writer.close()
+        return f"{shown} holds the {writer.frames} frames recorded so far"
+
+    # Pillow writes GIF, WebP and APNG files whole at close(): saying how many frames it writes helps the wait.
+    save = dog.keep(Keeper(save=finish, saving=lambda: f"saving {writer.frames} frames to {shown}",
+                           lost=lambda: f"{shown} was not written: the {writer.frames} frames recorded are lost"))
+    started = time.perf_counter()
+    total = len(options.recorded)
+    try:
+        encoder.start()
+        for done, index in enumerate(source.frames(stopping.is_set), start=1):
+            if encoder.error is not None:
+                break
+            encoder.jobs.put(index)
+            if progress is not None:
+                progress(done, total, time.perf_counter() - started)
+    finally:
+        try:
+            dog.answered()
+            save()  # the signal handlers stay installed until the file is complete
+        finally:
+            source.release()
+            source.renderer.release()
+    if encoder.error is not None:
+        raise encoder.error
+    return RecordResult(writer.frames, stopping.is_set(), time.perf_counter() - started, output)
+
+
+def _build_options(build: BuildOptions | None, glsl_version: str, include_dirs: Sequence[Path],
+                   defines: Mapping[str, str] | None, time_wrap: float | None) -> BuildOptions:
+    """`build` itself, else the BuildOptions the separate keywords describe; both at once is a UsageError."""
+    if build is None:
+        return BuildOptions(glsl_version=glsl_version, include_dirs=tuple(include_dirs), defines=defines or {},
+                            time_wrap=time_wrap)
+    if glsl_version != "300es" or tuple(include_dirs) or defines or time_wrap is not None:
+        raise UsageError("give build= or glsl_version/include_dirs/defines/time_wrap, not both "
+                         "(put them in the BuildOptions)")
+    return build
+
+
+def iter_frames(ctx: moderngl.Context, project: Project, options: RecordOptions, *,
+                glsl_version: str = "300es", include_dirs: Sequence[Path] = (),
+                defines: Mapping[str, str] | None = None, time_wrap: float | None = None,
+                build: BuildOptions | None = None) -> Iterator[np.ndarray]:
+    """The recording's frames as (h, w, 3) uint8 RGB arrays, top row first (each a fresh copy); the build
+    options as record()'s.
+
+    Example:
+        >>> for rgb in iter_frames(ctx, project, RecordOptions(frames=10, size=(64, 36))): ...  # doctest: +SKIP
+    """
+    renderer = build_renderer(ctx, project, _build_options(build, glsl_version, include_dirs, defines, time_wrap))
+    source = FrameSource(ctx, renderer, options)
+    try:
+        for index in source.frames(lambda: False):
+            yield source.arrays[index][::-1, :, :3].copy()
+            source.free.put(index)
+    finally:
+        source.release()
+        renderer.release()
+
+
+def progress_bar(stream: Any = None) -> Callable[[int, int, float], None]:
+    """A one-line progress display: frames, fps and time left (only drawn on a terminal)."""
+    out = stream or sys.stderr
+    last = [0.0]
+
+    def show(done: int, total: int, elapsed: float) -> None:
+        if elapsed - last[0] < 0.2 and done < total:
+            return
+        last[0] = elapsed
+        fps = done / elapsed if elapsed > 0 else 0.0
+        eta = (total - done) / fps if fps > 0 else 0.0
+        width = 30
+        filled = int(width * done / total)
+        out.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} frames, {fps:.1f} fps, "
+                  f"{eta:.0f} s left ")
+        if done == total:
+            out.write("\n")
+        out.flush()
+
+    return show

@@ -1,0 +1,535 @@
+"""Source assembly: a pass's GLSL text plus a line map back to the user's files. No GL here.
+
+Layout of an assembled image pass::
+
+    #version 300 es | 330 core
+    <header: precision, uniforms in the spec's order, HW_PERFORMANCE, iGlobalTime>   file 1
+    <defines given by the caller (-D NAME=VALUE), if any>                           file 3
+    <Common code, includes expanded>                                                file k
+    <the pass's code, includes expanded>                                            file k
+    <host main(): calls mainImage, forces alpha to 1>                               file 2
+
+Entry point: the image and buffer mains call `mainImage`, or the function named by the macro SHADERTOY_ENTRY when
+the shader defines it; a library can so wrap the user's mainImage (raymarch.glsl's debug views do, by renaming it
+with `#define mainImage ...`). On shadertoy.com such a shader still runs, unwrapped.
+
+Line numbering: every file gets its own block of LINE_BLOCK line numbers (`#line` base+L before each run of
+lines), so the reported line number alone names the file and line. The source-string number is also set
+but never trusted: Mesa prints 0 for semantic errors whatever `#line` said. `#line N` numbers the NEXT line.
+
+Where Mesa is stricter than the site (whose WebGL2 runs on desktop GPUs through ANGLE), the assembly makes it
+behave as the site does, without moving any of the user's lines or columns:
+- Precision: desktop GPUs ignore precision qualifiers, while Mesa honours them (lowp/mediump floats and ES's default
+  lowp sampler2D/samplerCube come back as half floats). Under 300 es the header declares every float, int and
+  sampler type highp, and `#define lowp highp` / `#define mediump highp` make the user's own qualifiers highp too.
+- The entry point's colour: an `out` parameter is undefined on entry in GLSL; WebGL's compiler zero-initialises it.
+  The entry function's body gets `fragColor = vec4(0.0);` right after its opening brace. Anything after the
+  brace on that line moves to a next line with a `#line`, behind as many empty statements (`;`) as the brace's
+  column: Mesa's preprocessor collapses leading spaces, so only visible characters keep its columns right.
+- Extension macros of ESSL 1.00 (GL_OES_standard_derivatives, ...) that Mesa still defines under 300 es and ANGLE
+  does not: in `#if`/`#ifdef`/`#ifndef`/`#elif` lines they are renamed to an undefined NO_ name of the same
+  length, so `#ifdef GL_OES_standard_derivatives` blocks are skipped as on the site.
+
+Includes: `#include "rel.glsl"` looks beside the including file, then on the search path; `#include
+<name.glsl>` looks on the search path only: each include directory in order, then the bundled library.
+Include-once rule: a file (by resolved real path) is inserted the first time it is included in a pass and
+skipped afterwards, like an implied `#pragma once`. Includes are expanded before the GLSL preprocessor runs,
+so an `#include` inside `#if 0` still counts. Including a file that is being included (a cycle) is an error,
+and so is nesting includes more than MAX_INCLUDE_DEPTH deep.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shadertoy_local import validate
+from shadertoy_local.errors import Diagnostic, IncludeError, ProjectError
+from shadertoy_local.textfile import read_source_text
+
+GLSL_VERSIONS = ("300es", "330")
+LINE_BLOCK = 100_000
+HEADER_PATH = "<shadertoy header>"
+HOST_MAIN_PATH = "<shadertoy main>"
+DEFINES_PATH = "<defines>"
+
+MAX_INCLUDE_DEPTH = 200
+# ESSL 1.00 extensions whose macros Mesa defines under 300 es but ANGLE (WebGL2) does not.
+ESSL1_EXTENSION_MACROS = ("GL_OES_standard_derivatives", "GL_EXT_frag_depth", "GL_EXT_draw_buffers",
+                          "GL_EXT_shader_texture_lod", "GL_OES_texture_3D", "GL_OES_EGL_image_external",
+                          "GL_EXT_shader_framebuffer_fetch")
+_CONDITIONAL = re.compile(r'^\s*#\s*(?:if|ifdef|ifndef|elif)\b')
+_ESSL1_MACRO = re.compile(r'\bGL_(' + '|'.join(m[3:] for m in ESSL1_EXTENSION_MACROS) + r')\b')
+_INCLUDE = re.compile(r'^\s*#\s*include\b(?P<rest>.*)$')
+_INCLUDE_NAME = re.compile(r'^\s*(?:"(?P<quoted>[^"]+)"|<(?P<angled>[^>]+)>)\s*(?://.*|/\*.*)?$')
+
+# The uniform header of every image, buffer and cubemap pass, in the site's order and types.
+_UNIFORMS = """\
+uniform vec3 iResolution;
+uniform float iTime;
+uniform float iChannelTime[4];
+uniform vec4 iMouse;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform vec3 iChannelResolution[4];
+uniform int iFrame;
+uniform float iTimeDelta;
+uniform float iFrameRate;"""
+
+# The sound pass has its own, shorter header: no iTime, iResolution, iMouse or iFrame.
+_SOUND_UNIFORMS = """\
+uniform float iChannelTime[4];
+uniform float iBlockOffset;
+uniform vec4 iDate;
+uniform float iSampleRate;
+uniform vec3 iChannelResolution[4];"""
+
+# The image and buffer mains differ only in what they keep of the colour: the image forces alpha to 1.
+# SHADERTOY_ENTRY lets a library wrap the user's mainImage (see the module doc).
+_MAIN_IMAGE_HOST = """\
+out vec4 shadertoy_FragColor;
+void main() {
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+#ifdef SHADERTOY_ENTRY
+    SHADERTOY_ENTRY(color, gl_FragCoord.xy);
+#else
+    mainImage(color, gl_FragCoord.xy);
+#endif
+    shadertoy_FragColor = %s;
+}"""
+
+# Host main() of each pass kind; it follows the user's code. Names with the shadertoy_ prefix are the host's.
+HOST_MAINS = {
+    "image": _MAIN_IMAGE_HOST % "vec4(color.rgb, 1.0)",
+    "buffer": _MAIN_IMAGE_HOST % "color",
+    # Corners of the face being drawn: top-left, top-right, bottom-right, bottom-left in the player's order;
+    # the player's top-left is the face's first texel, which is fragCoord (0, 0) of the face's framebuffer.
+    "cubemap": """\
+uniform vec3 shadertoy_FaceCorners[4];
+out vec4 shadertoy_FragColor;
+void main() {
+    vec2 uv = gl_FragCoord.xy / iResolution.xy;
+    vec3 first = mix(shadertoy_FaceCorners[0], shadertoy_FaceCorners[1], uv.x);
+    vec3 last = mix(shadertoy_FaceCorners[3], shadertoy_FaceCorners[2], uv.x);
+    vec4 color = vec4(0.0, 0.0, 0.0, 1.0);
+    mainCubemap(color, gl_FragCoord.xy, vec3(0.0), mix(first, last, uv.y));
+    shadertoy_FragColor = color;
+}""",
+    # One sample per pixel, row by row: sample = offset + y * width + x.
+    "sound": """\
+uniform int shadertoy_SampleOffset;
+uniform int shadertoy_RowLength;
+out vec4 shadertoy_FragColor;
+void main() {
+    int samp = shadertoy_SampleOffset + int(gl_FragCoord.y) * shadertoy_RowLength + int(gl_FragCoord.x);
+    vec2 value = mainSound(samp, float(samp) / iSampleRate);
+    shadertoy_FragColor = vec4(value, 0.0, 1.0);
+}""",
+}
+
+ENTRY_POINTS = {
+    "image": "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+    "buffer": "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+    "cubemap": "void mainCubemap(out vec4 fragColor, in vec2 fragCoord, in vec3 rayOri, in vec3 rayDir)",
+    "sound": "vec2 mainSound(in int samp, float time)",
+}
+PASS_KINDS = tuple(HOST_MAINS)
+
+VERTEX_SHADER_BODY = """\
+void main() {
+    // One triangle that covers the viewport: (-1,-1), (3,-1), (-1,3).
+    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}"""
+
+
+def bundled_shader_dir() -> Path:
+    """The GLSL library shipped with the package (inside the wheel), or the checkout's shaders/ folder."""
+    package = Path(__file__).resolve().parents[1]  # shadertoy_local/ (this file is source/assembly.py)
+    inside = package / "shaders"
+    return inside if inside.is_dir() else package.parent / "shaders"
+
+
+def version_line(glsl_version: str) -> str:
+    """The `#version` line for '300es' or '330'."""
+    if glsl_version not in GLSL_VERSIONS:
+        raise ValueError(f"unknown GLSL version {glsl_version!r}: expected one of {', '.join(GLSL_VERSIONS)}")
+    return "#version 300 es" if glsl_version == "300es" else "#version 330 core"
+
+
+def vertex_shader(glsl_version: str) -> str:
+    """The full-screen-triangle vertex shader, in the same GLSL version as the fragment shader."""
+    return version_line(glsl_version) + "\n" + VERTEX_SHADER_BODY + "\n"
+
+
+SAMPLER_TYPES = ("2D", "Cube", "3D")
+
+
+def header_text(glsl_version: str, channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+                kind: str = "image") -> str:
+    """Everything after `#version` and before Common: precision, uniforms, defines."""
+    lines = []
+    if glsl_version == "300es":
+        lines += ["precision highp float;", "precision highp int;", "precision highp sampler2D;",
+                  "precision highp samplerCube;", "precision highp sampler3D;",
+                  "#define lowp highp", "#define mediump highp"]
+    lines.append(_SOUND_UNIFORMS if kind == "sound" else _UNIFORMS)
+    for i, sampler in enumerate(channel_types):
+        if sampler not in SAMPLER_TYPES:
+            raise ValueError(f"channel {i}: unknown sampler type {sampler!r}: expected one of {SAMPLER_TYPES}")
+        lines.append(f"uniform sampler{sampler} iChannel{i};")
+    lines += ["#define HW_PERFORMANCE 1", "#define iGlobalTime iTime"]
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class ShaderSource:
+    """GLSL text with the name it is shown under and the folder its quoted includes are relative to."""
+
+    text: str
+    path: str = "<string>"
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    def __post_init__(self) -> None:
+        validate.instance("ShaderSource text", self.text, str, " of GLSL code (read files with from_file)")
+        object.__setattr__(self, "path", str(validate.path("ShaderSource path", self.path)))
+        object.__setattr__(self, "base_dir", validate.path("ShaderSource base_dir", self.base_dir))
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> ShaderSource:
+        """Read a shader file (ProjectError with a clear message if it cannot be used)."""
+        text = read_source_text(path)
+        return cls(text, str(path), Path(path).resolve().parent)
+
+
+@dataclass(frozen=True)
+class Location:
+    """A line of a user's (or the host's) file."""
+
+    path: str
+    line: int
+    text: str
+    in_comment: bool = False  # the line starts inside a /* */ comment
+
+
+class LineMap:
+    """Maps the line numbers a driver reports back to (file, line, text)."""
+
+    host_header_path = HEADER_PATH
+    host_main_path = HOST_MAIN_PATH
+
+    def __init__(self) -> None:
+        self._paths: list[str] = []
+        self._lines: list[list[str]] = []
+        self._in_comment: list[list[bool]] = []
+
+    def add_file(self, path: str, lines: list[str]) -> int:
+        """Register a file; returns its index (its line block is index + 1)."""
+        if len(lines) >= LINE_BLOCK - 1:
+            raise ProjectError(f"{path}: {len(lines)} lines is too long: at most {LINE_BLOCK - 2} lines per file")
+        starts, in_block = [], False
+        for line in lines:
+            starts.append(in_block)
+            in_block = scan_comments(line, in_block)
+        self._paths.append(path)
+        self._lines.append(lines)
+        self._in_comment.append(starts)
+        return len(self._paths) - 1
+
+    def line_directive(self, index: int, line: int) -> str:
+        """`#line` that makes the NEXT line of output be `line` of file `index`."""
+        return f"#line {(index + 1) * LINE_BLOCK + line} {index}"
+
+    def lookup(self, reported: int) -> Location | None:
+        """The file and line a reported line number stands for, or None if outside every block."""
+        index, line = divmod(reported, LINE_BLOCK)
+        index -= 1
+        if not 0 <= index < len(self._paths):
+            return None
+        lines = self._lines[index]
+        if not 1 <= line <= len(lines):
+            return Location(self._paths[index], line, "")
+        return Location(self._paths[index], line, lines[line - 1], self._in_comment[index][line - 1])
+
+    def logical_line(self, loc: Location) -> list[str]:
+        """The line at `loc` plus the following lines that a /* comment open at its end runs into."""
+        index = self._paths.index(loc.path)
+        lines, starts = self._lines[index], self._in_comment[index]
+        end = loc.line
+        while end < len(lines) and starts[end]:  # starts[end] is for line end + 1
+            end += 1
+        return lines[loc.line - 1:end] or [loc.text]
+
+    @property
+    def paths(self) -> list[str]:
+        return list(self._paths)
+
+
+@dataclass(frozen=True)
+class AssembledSource:
+    """A pass ready for the compiler, plus what is needed to map errors and watch files."""
+
+    fragment: str
+    vertex: str
+    line_map: LineMap
+    glsl_version: str
+    main_path: str
+    dependencies: tuple[Path, ...]
+    kind: str = "image"
+
+
+def display_path(path: Path) -> str:
+    """A path as a user wants to read (and click) it: relative to the working directory when inside it."""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:  # another drive on Windows
+        return str(path)
+    return str(path) if rel.startswith("..") else rel
+
+
+def scan_comments(line: str, in_block: bool) -> bool:
+    """Whether a /* */ comment is still open at the end of `line`, given whether it was open at its start."""
+    i = 0
+    while i < len(line):
+        if in_block:
+            end = line.find("*/", i)
+            if end < 0:
+                return True
+            in_block, i = False, end + 2
+        elif line.startswith("//", i):
+            return False
+        elif line.startswith("/*", i):
+            in_block, i = True, i + 2
+        else:
+            i += 1
+    return in_block
+
+
+def blank_comments(text: str) -> str:
+    """`text` with every comment character replaced by a space (newlines kept), so offsets stay the same."""
+    out, i, n = list(text), 0, len(text)
+    while i < n:
+        if text.startswith("//", i):
+            end = text.find("\n", i)
+            end = n if end < 0 else end
+        elif text.startswith("/*", i):
+            end = text.find("*/", i + 2)
+            end = n if end < 0 else end + 2
+        else:
+            i += 1
+            continue
+        for j in range(i, end):
+            if out[j] != "\n":
+                out[j] = " "
+        i = end
+    return "".join(out)
+
+
+def entry_body_start(text: str, entry: str) -> tuple[int, int, str] | None:
+    """(line, column, colour parameter) of the opening brace of `void ENTRY(out vec4 NAME, ...) {` in `text`
+    (line 1-based, column 0-based), or None when the file does not define it."""
+    pattern = (r"\bvoid\s+" + re.escape(entry) + r"\s*\(\s*out\s+(?:(?:highp|mediump|lowp)\s+)?vec4\s+"
+               r"(?P<name>[A-Za-z_]\w*)[^;{}]*\)\s*\{")
+    m = re.search(pattern, blank_comments(text))
+    if m is None:
+        return None
+    brace = m.end() - 1
+    line_start = text.rfind("\n", 0, brace) + 1
+    return text.count("\n", 0, brace) + 1, brace - line_start, m["name"]
+
+
+class _Expander:
+    """Expands #include recursively into output lines with #line directives.
+
+    With `site_rules`, ESSL 1.00 extension macros are hidden from conditionals and the colour parameter of the
+    `entry` function (if given) is zero-initialised, as on the site (see the module doc)."""
+
+    def __init__(self, include_dirs: Sequence[Path], line_map: LineMap, *, site_rules: bool = False,
+                 entry: str | None = None) -> None:
+        self.search = [Path(d) for d in include_dirs] + [bundled_shader_dir()]
+        self.line_map = line_map
+        self.site_rules, self.entry = site_rules, entry
+        self.done: set[Path] = set()
+        self.stack: list[Path] = []
+        self.dependencies: list[Path] = []
+        self.out: list[str] = []
+
+    def add(self, text: str, path: str, real: Path | None, base_dir: Path) -> None:
+        lines = text.splitlines()
+        index = self.line_map.add_file(path, lines)
+        if real is not None:
+            self.done.add(real)
+            self.stack.append(real)
+            self.dependencies.append(real)
+        self.out.append(self.line_map.line_directive(index, 1))
+        body = entry_body_start(text, self.entry) if self.site_rules and self.entry else None
+        in_block = False
+        for number, line in enumerate(lines, start=1):
+            m = None if in_block else _INCLUDE.match(line)
+            starts_in_comment, in_block = in_block, scan_comments(line, in_block)
+            if m is None:
+                if self.site_rules and not starts_in_comment and _CONDITIONAL.match(line):
+                    line = _ESSL1_MACRO.sub(r"NO_\1", line)
+                if body is not None and number == body[0]:
+                    self._zero_init(line, body[1] + 1, body[2], index, number)
+                else:
+                    self.out.append(line)
+                continue
+            self._include(m["rest"], path, number, line, base_dir)
+            self.out.append(self.line_map.line_directive(index, number + 1))
+        if real is not None:
+            self.stack.pop()
+
+    def _zero_init(self, line: str, cut: int, name: str, index: int, number: int) -> None:
+        """Emit `line` with `name = vec4(0.0);` after its first `cut` characters; the rest of the line goes on a
+        line of its own, numbered `number` again, behind `cut` empty statements, so every column stays the same."""
+        head, rest = line[:cut], line[cut:]
+        self.out.append(f"{head} {name} = vec4(0.0);")
+        if rest.strip():
+            self.out.append(self.line_map.line_directive(index, number))
+            self.out.append(";" * cut + rest)
+
+    def _error(self, path: str, number: int, line: str, message: str,
+               sought: tuple[Path, ...] = ()) -> IncludeError:
+        column = line.find("#") + 1 or None
+        return IncludeError(Diagnostic("error", message, path, number, column, line),
+                            watch=(*self.dependencies, *sought))
+
+    def _include(self, rest: str, path: str, number: int, line: str, base_dir: Path) -> None:
+        m = _INCLUDE_NAME.match(rest)
+        if m is None:
+            raise self._error(path, number, line,
+                              'malformed #include: expected #include "file.glsl" or #include <file.glsl>')
+        name = m["quoted"] or m["angled"]
+        candidates = ([base_dir] if m["quoted"] else []) + self.search
+        found = next((d / name for d in candidates if (d / name).is_file()), None)
+        if found is None:
+            where = ", ".join(display_path(d) for d in candidates)
+            raise self._error(path, number, line,
+                              f"cannot find include file {name!r} (searched: {where}); "
+                              "fix the name or add its folder with -I DIR",
+                              sought=tuple((d / name).absolute() for d in candidates))
+        real = found.resolve()
+        if real in self.stack:
+            chain = " -> ".join(display_path(p) for p in [*self.stack, real])
+            raise self._error(path, number, line, f"include cycle: {chain}; remove one of these includes")
+        if real in self.done:
+            return  # include-once
+        if len(self.stack) > MAX_INCLUDE_DEPTH:  # the stack holds the main file and every include level
+            raise self._error(path, number, line, f"includes nested more than {MAX_INCLUDE_DEPTH} deep (from "
+                              f"{display_path(self.stack[0])}): flatten the chain of includes", sought=(real,))
+        try:
+            text = read_source_text(found, what="include file")
+        except ProjectError as exc:
+            raise self._error(path, number, line, f"cannot include {name!r}: {exc}", sought=(real,)) from None
+        self.add(text, display_path(found), real, real.parent)
+
+
+def expand_includes(source: ShaderSource, include_dirs: Sequence[str | os.PathLike[str]] = ()) -> str:
+    """The source with every #include expanded and no #line directives: one self-contained file, e.g. to paste
+    into shadertoy.com (which has no includes) or to hand to another tool."""
+    expander = _Expander(validate.folders("include_dirs", include_dirs), LineMap())
+    real = Path(source.path).resolve() if Path(source.path).is_file() else None
+    expander.add(source.text, source.path, real, source.base_dir)
+    return "\n".join(line for line in expander.out if not line.startswith("#line ")) + "\n"
+
+
+def assemble_pass(
+    kind: str,
+    source: ShaderSource,
+    *,
+    glsl_version: str = "300es",
+    include_dirs: Sequence[str | os.PathLike[str]] = (),
+    common: ShaderSource | None = None,
+    channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+    defines: Mapping[str, str] | None = None,
+) -> AssembledSource:
+    """Assemble a pass ('image', 'buffer', 'cubemap' or 'sound') as Shadertoy does, with a line map.
+
+    `defines` ({name: value}) become `#define name value` lines before Common and the pass's code, so a harness
+    can set a library's `#ifndef` options (RM_MAX_STEPS, ...) without editing the shader."""
+    if kind not in HOST_MAINS:
+        raise ValueError(f"unknown pass kind {kind!r}: expected one of {', '.join(HOST_MAINS)}")
+    validate.instance("source", source, ShaderSource, " (e.g. ShaderSource(code))")
+    if common is not None:
+        validate.instance("common", common, ShaderSource)
+    include_dirs = validate.folders("include_dirs", include_dirs)
+    defines = validate.defines("defines", defines)
+    line_map = LineMap()
+    out = [version_line(glsl_version)]
+    header = header_text(glsl_version, channel_types, kind).splitlines()
+    header_index = line_map.add_file(HEADER_PATH, header)
+    out.append(line_map.line_directive(header_index, 1))
+    out += header
+    host_lines = HOST_MAINS[kind].splitlines()
+    host_index = line_map.add_file(HOST_MAIN_PATH, host_lines)
+    if defines:
+        define_lines = [define_line(name, value) for name, value in defines.items()]
+        defines_index = line_map.add_file(DEFINES_PATH, define_lines)
+        out.append(line_map.line_directive(defines_index, 1))
+        out += define_lines
+
+    entry = {"image": "mainImage", "buffer": "mainImage", "cubemap": "mainCubemap"}.get(kind)
+    expander = _Expander([Path(d) for d in include_dirs], line_map, site_rules=True, entry=entry)
+    for part in (common, source):
+        if part is None:
+            continue
+        real = Path(part.path).resolve() if Path(part.path).is_file() else None
+        expander.add(part.text, part.path, real, part.base_dir)
+    out += expander.out
+    out.append(line_map.line_directive(host_index, 1))
+    out += host_lines
+    return AssembledSource(
+        fragment="\n".join(out) + "\n",
+        vertex=vertex_shader(glsl_version),
+        line_map=line_map,
+        glsl_version=glsl_version,
+        main_path=source.path,
+        dependencies=tuple(expander.dependencies),
+        kind=kind,
+    )
+
+
+_MACRO_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def define_line(name: str, value: str) -> str:
+    """`#define name value`, or ProjectError naming the bad part (a macro name; a value on one line)."""
+    if not _MACRO_NAME.match(name) or name.startswith("GL_") or "__" in name:
+        raise ProjectError(f"-D {name}: not a usable macro name (letters, digits and _, not starting with a digit, "
+                           "no GL_ prefix, no double underscore)")
+    if "\n" in value or "\r" in value:
+        raise ProjectError(f"-D {name}: the value must be on one line")
+    return f"#define {name} {value}".rstrip()
+
+
+def parse_define(text: str) -> tuple[str, str]:
+    """'NAME=VALUE' or 'NAME' (value 1) from the command line, checked."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    value = value.strip() if sep else "1"
+    define_line(name, value)
+    return name, value
+
+
+def assemble_image_pass(
+    source: ShaderSource,
+    *,
+    glsl_version: str = "300es",
+    include_dirs: Sequence[str | os.PathLike[str]] = (),
+    common: ShaderSource | None = None,
+    channel_types: Sequence[str] = ("2D", "2D", "2D", "2D"),
+    defines: Mapping[str, str] | None = None,
+) -> AssembledSource:
+    """Assemble an image pass exactly as Shadertoy does, with includes expanded and a line map.
+
+    Example:
+        >>> src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"))
+        >>> src.fragment.splitlines()[0]
+        '#version 300 es'
+    """
+    return assemble_pass("image", source, glsl_version=glsl_version, include_dirs=include_dirs, common=common,
+                         channel_types=channel_types, defines=defines)

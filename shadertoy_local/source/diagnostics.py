@@ -1,0 +1,204 @@
+"""Driver compile/link logs -> structured diagnostics at (file, line, column) of the user's own text.
+
+Log formats understood (one message per line):
+
+    Mesa          0:12(5): error: `foo' undeclared
+    NVIDIA        0(12) : error C1008: undefined variable "foo"
+    ANGLE / AMD   ERROR: 0:12: 'foo' : undeclared identifier      (also WARNING:)
+
+A line in any other format is kept as a raw diagnostic (no location), never dropped. Only the reported
+line number is used for mapping; the source-string number is ignored because Mesa prints 0 for semantic
+errors whatever `#line` said (see source.py for the numbering scheme that makes this safe).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+# Diagnostic is defined in errors.py (the errors carry it) and re-exported here, where diagnostics are made.
+from shadertoy_local.errors import Diagnostic
+
+if TYPE_CHECKING:
+    from shadertoy_local.source.assembly import LineMap
+
+_MESA = re.compile(r"^\s*(?P<string>\d+):(?P<line>\d+)\((?P<col>\d+)\):\s*"
+                   r"(?P<sev>error|warning|info)\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
+_NVIDIA = re.compile(r"^\s*(?P<string>\d+)\((?P<line>\d+)\)\s*:\s*(?P<sev>error|warning|fatal error)\s*"
+                     r"(?P<code>[A-Z]\d+)?\s*:\s*(?P<msg>.*)$", re.IGNORECASE)
+_ANGLE = re.compile(r"^\s*(?P<sev>ERROR|WARNING|INFO)\s*:\s*(?P<string>\d+):(?P<line>\d+)\s*:\s*(?P<msg>.*)$",
+                    re.IGNORECASE)
+
+# moderngl wraps the driver log in a banner; these lines are moderngl's, not the driver's.
+_BANNER = re.compile(r"^(GLSL Compiler failed|GLSL Linker failed|vertex_shader|fragment_shader|"
+                     r"geometry_shader|=+)\s*$")
+
+
+@dataclass(frozen=True)
+class RawDiagnostic:
+    """A parsed log line before mapping: the driver's own numbers.
+
+    `collapsed_column`: the column counts in the preprocessed line (Mesa), not in the source line.
+    """
+
+    severity: str
+    message: str
+    source_string: int | None
+    line: int | None
+    column: int | None
+    text: str
+    collapsed_column: bool = False
+
+
+def source_column(lines: list[str], column: int, in_comment: bool = False) -> tuple[int, int]:
+    """Map a Mesa column back to (line offset, 1-based column) in the source.
+
+    Mesa counts columns in glcpp's output, where each run of whitespace and comments has become one space
+    (so an error in a line indented by 8 spaces reports column 2 for its first token). A comment that spans
+    lines joins them: glcpp reports code after its end on the line where it began, so `lines` is that
+    logical line (the reported line and the lines its open comment runs into). `in_comment` says whether the
+    first line starts inside a /* */ comment. Columns after a macro expansion cannot be recovered.
+    """
+    text = "\n".join(lines)
+    target, out, i, n = column - 1, 0, 0, len(text)
+    found = None
+    while i < n and found is None:
+        start = i
+        while i < n:  # one separator run: whitespace (newlines too) and comments
+            if in_comment:
+                end = text.find("*/", i)
+                i, in_comment = (n, True) if end < 0 else (end + 2, False)
+            elif text[i] in " \t\r\f\v\n":
+                i += 1
+            elif text.startswith("//", i):
+                end = text.find("\n", i)
+                i = n if end < 0 else end
+            elif text.startswith("/*", i):
+                i, in_comment = i + 2, True
+            else:
+                break
+        if i > start:
+            if out == target:
+                found = start
+                break
+            out += 1
+        if i < n:
+            if out == target:
+                found = i
+            out, i = out + 1, i + 1
+    if found is None:  # beyond the text: keep the driver's column (no caret is drawn past the line)
+        return 0, column
+    line_offset = text.count("\n", 0, found)
+    line_start = text.rfind("\n", 0, found) + 1
+    return line_offset, found - line_start + 1
+
+
+def _severity(word: str) -> str:
+    word = word.lower()
+    return "error" if "error" in word else word
+
+
+def parse_log(log: str) -> list[RawDiagnostic]:
+    """Split a driver log into messages; unknown lines become location-less raw messages."""
+    result: list[RawDiagnostic] = []
+    for text in log.splitlines():
+        if not text.strip() or _BANNER.match(text.strip()):
+            continue
+        m = _MESA.match(text)
+        if m:
+            severity = _severity(m["sev"])
+            prev = result[-1] if result else None
+            if prev and prev.message.endswith(":") and (prev.line, prev.column) == (int(m["line"]), int(m["col"])):
+                severity = "note"  # Mesa repeats the location for each line of a list ("candidates are:")
+            result.append(RawDiagnostic(severity, m["msg"].strip(), int(m["string"]),
+                                        int(m["line"]), int(m["col"]), text, collapsed_column=True))
+            continue
+        m = _NVIDIA.match(text)
+        if m:
+            msg = m["msg"].strip()
+            if m["code"]:
+                msg = f"{m['code']}: {msg}"
+            result.append(RawDiagnostic(_severity(m["sev"]), msg, int(m["string"]), int(m["line"]), None, text))
+            continue
+        m = _ANGLE.match(text)
+        if m:
+            result.append(RawDiagnostic(_severity(m["sev"]), m["msg"].strip(), int(m["string"]),
+                                        int(m["line"]), None, text))
+            continue
+        result.append(RawDiagnostic("error" if "error" in text.lower() else "note", text.strip(),
+                                    None, None, None, text))
+    return result
+
+
+def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnostic]:
+    """Translate driver line numbers to the user's files through the line map."""
+    out: list[Diagnostic] = []
+    for r in raw:
+        if r.line is None:
+            out.append(Diagnostic(r.severity, r.message))
+            continue
+        where = line_map.lookup(r.line)
+        if where is None:
+            # A number outside our scheme: show the driver's words as they are.
+            out.append(Diagnostic(r.severity, r.text.strip()))
+            continue
+        column = r.column
+        message = _INLINE_LOCATION.sub(lambda m: _inline(m, line_map), r.message)
+        if column is not None and r.collapsed_column:
+            offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
+            if offset:
+                where = line_map.lookup(r.line + offset) or where
+        out.append(Diagnostic(r.severity, message, where.path, where.line, column, where.text))
+    return out
+
+
+# NVIDIA refers to other places inside its messages: 'already defined at 2(300001)'.
+_INLINE_LOCATION = re.compile(r"\b\d+\((\d+)\)")
+
+
+def _inline(m: re.Match[str], line_map: LineMap) -> str:
+    where = line_map.lookup(int(m[1]))
+    return f"{where.path}:{where.line}" if where else m[0]
+
+
+def explain_host_errors(diags: list[Diagnostic], line_map: LineMap, main_path: str,
+                        entry_point: str = "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
+                        pass_kind: str = "image") -> list[Diagnostic]:
+    """Replace errors inside the host's generated main() with one plain message about the entry point."""
+    host = line_map.host_main_path
+    in_host = [d for d in diags if d.path == host]
+    if not in_host:
+        return diags
+    others = [d for d in diags if d.path != host]
+    text = " ".join(d.message for d in in_host).lower()
+    # Mesa: "function `main' redefinition"; NVIDIA: 'function "main" is already defined at ...'
+    if re.search(r"\bmain\b", text) and re.search(r"redefin|redeclar|already defined|multiple", text):
+        msg = (f"this file defines main(): a Shadertoy pass defines {entry_point} instead "
+               "(the host supplies main)")
+    else:
+        msg = (f"no function {entry_point} found: a Shadertoy {pass_kind} pass must define it "
+               "(check its name and parameter types)")
+    return others + [Diagnostic("error", msg, main_path)]
+
+
+# tomllib puts the place of a syntax error only at the end of its text: "Invalid value (at line 57, column 1)".
+_TOML_WHERE = re.compile(r"\s*\(at (?:line (\d+), column (\d+)|end of document)\)$")
+
+
+def toml_syntax_diagnostic(path: str, text: str, error: Exception) -> Diagnostic:
+    """A TOML decode error as a Diagnostic at its line and column, with the message `not valid TOML: ...`."""
+    message = str(error)
+    m = _TOML_WHERE.search(message)
+    lines = text.splitlines()
+    line: int | None = None
+    column: int | None = None
+    if m:
+        message = message[: m.start()]
+        if m[1]:
+            line, column = int(m[1]), int(m[2])
+        else:  # at the end of the document: just past its last character
+            line = len(lines) or 1
+            column = len(lines[-1]) + 1 if lines else 1
+    source = lines[line - 1] if line is not None and 1 <= line <= len(lines) else None
+    return Diagnostic("error", f"not valid TOML: {message}", path, line, column, source)

@@ -1,0 +1,254 @@
+"""The `shader_snapshot` pytest fixture: render a shader headless and compare it with a golden PNG.
+
+    def test_scene(shader_snapshot):
+        shader_snapshot("scene.glsl", time=1.0)
+
+Goldens live beside the test in `__snapshots__/<test module>/<name>.png` (name: the test's name, then `_2`, `_3`
+for further calls in the same test). The call builds the project as every command does (shadertoy_local.gl.build):
+`include_dirs=`, `defines=`, `time_wrap=`, `glsl_version=`, or one `options=BuildOptions(...)`.
+`pytest --shader-snapshot-update` writes them. Thresholds, in order of
+precedence: the call's arguments, a `@pytest.mark.shader_snapshot(tolerance=..., max_fraction=..., min_psnr=...)`
+marker, the ini keys `shader_snapshot_tolerance`, `shader_snapshot_max_fraction`, `shader_snapshot_min_psnr`.
+On failure the actual image and an amplified diff are written to `.shader-snapshot-failures/` under the rootdir
+(or `--shader-snapshot-failures DIR`), named after the test, so parallel workers never share a file.
+`--shader-snapshot-report PATH.html` writes one self-contained page (under pytest-xdist, one per worker:
+PATH with the worker id before the suffix).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from shadertoy_local.output.comparison import (
+    DEFAULT_MAX_FRACTION,
+    DEFAULT_TOLERANCE,
+    compare,
+    diff_image,
+    read_metadata,
+    write_golden,
+)
+
+_CTX_KEY = pytest.StashKey[Any]()
+_RESULTS_KEY = pytest.StashKey[list]()
+_WRITTEN_KEY = pytest.StashKey[list]()
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("shader-snapshot", "shadertoy-local shader snapshots")
+    group.addoption("--shader-snapshot-update", action="store_true", help="write or rewrite golden images")
+    group.addoption("--shader-snapshot-report", metavar="PATH.html", help="write an HTML report of every snapshot")
+    group.addoption("--shader-snapshot-failures", metavar="DIR", help="where actual and diff images of failures go")
+    parser.addini("shader_snapshot_tolerance", "largest channel difference (0-255) a pixel may have",
+                  default=str(DEFAULT_TOLERANCE))
+    parser.addini("shader_snapshot_max_fraction", "largest share of pixels beyond the tolerance",
+                  default=str(DEFAULT_MAX_FRACTION))
+    parser.addini("shader_snapshot_min_psnr", "smallest PSNR in dB (empty: no floor)", default="")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "shader_snapshot(tolerance=None, max_fraction=None, min_psnr=None): "
+                                       "thresholds of the test's shader snapshots")
+    config.stash[_RESULTS_KEY] = []
+    config.stash[_WRITTEN_KEY] = []
+
+
+@dataclass
+class _Entry:
+    name: str
+    passed: bool
+    summary: str
+    expected: Path | None
+    actual: Any
+    diff: Any
+
+
+def _thresholds(request: pytest.FixtureRequest, tolerance: int | None) -> tuple[int, float, float | None]:
+    config = request.config
+    marker = request.node.get_closest_marker("shader_snapshot")
+    kw = marker.kwargs if marker else {}
+
+    def ini(name: str) -> str:
+        return str(config.getini(f"shader_snapshot_{name}")).strip()
+
+    try:
+        tol = int(tolerance if tolerance is not None else kw.get("tolerance", ini("tolerance")))
+        frac = float(kw.get("max_fraction", ini("max_fraction")))
+        psnr_text = kw.get("min_psnr", ini("min_psnr"))
+        psnr = float(psnr_text) if psnr_text not in (None, "") else None
+    except (TypeError, ValueError) as exc:
+        raise pytest.UsageError(f"shader snapshot thresholds: {exc}: tolerance is 0-255, max_fraction 0-1, "
+                                "min_psnr in dB") from None
+    return tol, frac, psnr
+
+
+def _golden_path(request: pytest.FixtureRequest, name: str) -> Path:
+    module = Path(str(request.node.path))
+    return module.parent / "__snapshots__" / module.stem / f"{name}.png"
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "snapshot"
+
+
+@pytest.fixture
+def shader_snapshot(request: pytest.FixtureRequest) -> Any:
+    """Render `project` headless and compare it with its golden image (see the module docstring)."""
+    from shadertoy_local import __version__
+    from shadertoy_local.errors import UsageError
+    from shadertoy_local.gl.build import BuildOptions, load
+    from shadertoy_local.gl.context import headless_context
+    from shadertoy_local.input import KeyTimeline
+    from shadertoy_local.output.headless import render_frame
+
+    config = request.config
+    counter = [0]
+
+    def snapshot(project: Any, *, time: float = 0.0, frame: int = 0, size: tuple[int, int] = (320, 180),
+                 mouse: tuple[float, float, float, float] | None = None,
+                 date: tuple[float, float, float, float] | None = None, keys: str | KeyTimeline | None = None,
+                 name: str | None = None, tolerance: int | None = None, include_dirs: Any = (),
+                 defines: dict[str, str] | None = None, time_wrap: float | None = None, glsl_version: str = "auto",
+                 options: BuildOptions | None = None) -> None:
+        __tracebackhide__ = True
+        counter[0] += 1
+        label = _safe(name or (request.node.name if counter[0] == 1 else f"{request.node.name}_{counter[0]}"))
+        if _CTX_KEY not in config.stash:
+            config.stash[_CTX_KEY] = headless_context()
+        ctx = config.stash[_CTX_KEY]
+        if options is None:
+            options = BuildOptions(glsl_version=glsl_version, include_dirs=include_dirs, defines=defines or {},
+                                   time_wrap=time_wrap)
+        elif tuple(include_dirs) or defines or time_wrap is not None or glsl_version != "auto":
+            raise UsageError("shader_snapshot: give options= or include_dirs/defines/time_wrap/glsl_version, not both "
+                             "(put them in the BuildOptions)")
+        options = options.for_context(ctx)
+        glsl = options.glsl_version
+        timeline = KeyTimeline.parse(keys) if isinstance(keys, str) else keys
+        image, _ = render_frame(ctx, load(project, options), options, frame=frame, size=size, fps=60.0, time=time,
+                                mouse=mouse or (0.0, 0.0, 0.0, 0.0), date=date or (0.0, 0.0, 0.0, 0.0), keys=timeline)
+        actual = image[..., :3]
+        renderer_name = str(ctx.info["GL_RENDERER"])
+        golden = _golden_path(request, label)
+        meta = {"renderer": renderer_name, "glsl_version": glsl, "size": f"{size[0]}x{size[1]}", "time": repr(time),
+                "frame": str(frame), "tool_version": __version__}
+        if config.getoption("shader_snapshot_update"):
+            write_golden(golden, actual, meta)
+            config.stash[_WRITTEN_KEY].append(golden)
+            config.stash[_RESULTS_KEY].append(_Entry(label, True, "golden written", golden, actual, None))
+            return
+        if not golden.exists():
+            config.stash[_RESULTS_KEY].append(_Entry(label, False, "no golden image", None, actual, None))
+            pytest.fail(f"no golden image {golden}: run pytest with --shader-snapshot-update to create it "
+                        "(then look at it before you commit it)", pytrace=False)
+        tol, frac, psnr = _thresholds(request, tolerance)
+        result = compare(golden, actual, tolerance=tol, max_fraction=frac, min_psnr=psnr)
+        diff = diff_image(golden, actual, tol)
+        config.stash[_RESULTS_KEY].append(_Entry(label, result.passed, result.summary(), golden, actual, diff))
+        if result.passed:
+            return
+        folder = Path(config.getoption("shader_snapshot_failures") or Path(config.rootpath) /
+                      ".shader-snapshot-failures") / golden.parent.name
+        write_golden(folder / f"{label}-actual.png", actual, meta)
+        write_golden(folder / f"{label}-diff.png", diff, {})
+        source = read_metadata(golden).get("renderer")
+        renderer_note = (f" (golden from {source}, compared on {renderer_name})"
+                         if source and source != renderer_name else "")
+        pytest.fail(f"shader snapshot {label} differs from {golden}{renderer_note}: {result.summary()}. "
+                    f"Actual image and diff: {folder / (label + '-actual.png')}, {folder / (label + '-diff.png')}; "
+                    "if the change is intended, rerun with --shader-snapshot-update", pytrace=False)
+
+    return snapshot
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pytest.Config) -> None:
+    written = config.stash.get(_WRITTEN_KEY, [])
+    if written:
+        terminalreporter.write_sep("-", f"shader snapshots written: {len(written)}")
+        for path in written:
+            terminalreporter.write_line(str(path))
+
+
+def _data_uri(image: Any) -> str:
+    from PIL import Image
+
+    if image is None:
+        return ""
+    if isinstance(image, Path):
+        data = image.read_bytes()
+    else:
+        buffer = io.BytesIO()
+        Image.fromarray(image, "RGB").save(buffer, format="PNG")
+        data = buffer.getvalue()
+    return "data:image/png;base64," + base64.b64encode(data).decode()
+
+
+_PAGE = """<!doctype html>
+<html><head><meta charset="utf-8"><title>shader snapshots</title>
+<style>
+body {{ font: 14px sans-serif; background: #1e1e1e; color: #ddd; margin: 2em; }}
+.case {{ margin-bottom: 2em; }} .fail h2 {{ color: #f66; }} .pass h2 {{ color: #6c6; }}
+.case h2, .case p {{ overflow-wrap: anywhere; }}
+.row {{ display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }}
+/* four columns share the window's width, up to 320 px each; below 160 px each they wrap onto more rows */
+figure {{ margin: 0; flex: 1 1 0; min-width: 160px; max-width: 320px; }}
+img {{ image-rendering: pixelated; border: 1px solid #444; box-sizing: border-box; width: 100%; height: auto; }}
+.blink img.b {{ animation: blink 1s steps(1) infinite; opacity: 1 !important; }}
+@keyframes blink {{ 50% {{ opacity: 0; }} }}
+.stack {{ position: relative; }} .stack img.b {{ position: absolute; left: 0; top: 0; }}
+</style></head>
+<body><h1>shader snapshots: {passed} passed, {failed} failed</h1>
+{cases}
+<script>
+for (const s of document.querySelectorAll("input.mix")) {{
+  s.addEventListener("input", () => {{ s.closest(".case").querySelector("img.b").style.opacity = s.value / 100; }});
+}}
+for (const b of document.querySelectorAll("input.blinker")) {{
+  b.addEventListener("change", () => b.closest(".case").querySelector(".stack").classList.toggle("blink", b.checked));
+}}
+window.addEventListener("load", () => {{
+  const imgs = [...document.images];
+  document.body.dataset.images = imgs.length;
+  document.body.dataset.loaded = imgs.filter(i => i.complete && i.naturalWidth > 0).length;
+}});
+</script></body></html>
+"""
+
+_CASE = """<div class="case {cls}"><h2>{name}: {status}</h2><p>{summary}</p>
+<div class="row">
+<figure><figcaption>expected</figcaption><img alt="expected" src="{expected}"></figure>
+<figure><figcaption>actual</figcaption><img alt="actual" src="{actual}"></figure>
+<figure><figcaption>diff</figcaption><img alt="diff" src="{diff}"></figure>
+<figure><figcaption>expected / actual: <input class="mix" type="range" min="0" max="100" value="50">
+<label><input class="blinker" type="checkbox"> blink</label></figcaption>
+<div class="stack"><img class="a" alt="expected" src="{expected}"><img class="b" alt="actual" src="{actual}"
+style="opacity: 0.5"></div></figure>
+</div></div>"""
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    config = session.config
+    target = config.getoption("shader_snapshot_report")
+    if not target:
+        return
+    path = Path(target)
+    worker = getattr(config, "workerinput", {}).get("workerid")
+    if worker:
+        path = path.with_name(f"{path.stem}.{worker}{path.suffix}")
+    entries: list[_Entry] = config.stash.get(_RESULTS_KEY, [])
+    cases = []
+    for e in entries:
+        expected = _data_uri(e.expected) if e.expected and e.expected.exists() else ""
+        cases.append(_CASE.format(cls="pass" if e.passed else "fail", name=html.escape(e.name),
+                                  status="passed" if e.passed else "FAILED", summary=html.escape(e.summary),
+                                  expected=expected, actual=_data_uri(e.actual), diff=_data_uri(e.diff)))
+    passed = sum(e.passed for e in entries)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(_PAGE.format(passed=passed, failed=len(entries) - passed, cases="\n".join(cases)))
