@@ -22,8 +22,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 SCENES = [
-    "shaders/course/main.toml", "shaders/gallery.glsl", "benchmarks/scenes/organic.toml", "shaders/course/mod.toml",
-    "shaders/course/fractal.toml", "benchmarks/scenes/grazing.toml", "benchmarks/scenes/near_miss.toml",
+    "examples/course/main.toml", "examples/gallery.glsl", "benchmarks/scenes/organic.toml", "examples/course/mod.toml",
+    "examples/course/fractal.toml", "benchmarks/scenes/grazing.toml", "benchmarks/scenes/near_miss.toml",
     "benchmarks/scenes/thin_plate.toml", "benchmarks/scenes/inside_room.toml",
 ]
 SWEEP = ("eps=0.05,0.1,0.25,0.5", "omega=1.0,1.2,1.5")

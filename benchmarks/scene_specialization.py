@@ -17,7 +17,7 @@ rasterisation (BENCHMARKS.md), so there the ratio is of host ms; elsewhere of GP
 offscreen framebuffer: no window, no swap, so no vsync.
 
 Scenes: every .toml in --scenes (a folder), or the course's scene list converted in memory (--scenes
-path/to/course-scenes.json); by default shaders/course/ once it holds the course scenes (main.toml), else
+path/to/course-scenes.json); by default examples/course/ once it holds the course scenes (main.toml), else
 ../shared/specs/course-scenes.json beside the checkout. A scene the generic shader cannot hold (fractals) or
 that does not load is listed with the reason and left out of the means.
 
@@ -79,8 +79,8 @@ def ablation_texts(defines: tuple[tuple[str, str], ...]) -> dict[str, str]:
 
 
 def default_scenes() -> Path:
-    """shaders/course/ once it holds the course scenes (main.toml among them), else the course's list."""
-    course_dir = ROOT / "shaders" / "course"
+    """examples/course/ once it holds the course scenes (main.toml among them), else the course's list."""
+    course_dir = ROOT / "examples" / "course"
     if (course_dir / "main.toml").is_file():
         return course_dir
     return ROOT.parent / "shared" / "specs" / "course-scenes.json"

@@ -1,4 +1,4 @@
-"""Render a thumbnail of every scene in shaders/course/ with the tool's headless renderer into docs/img/course/,
+"""Render a thumbnail of every scene in examples/course/ with the tool's headless renderer into docs/img/course/,
 and rewrite the gallery table in README.md between its <!-- course-gallery --> markers.
 
 Run from the checkout: python scripts/course_gallery.py   (about a second per scene on llvmpipe)"""
@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-COURSE = ROOT / "shaders" / "course"
+COURSE = ROOT / "examples" / "course"
 IMAGES = ROOT / "docs" / "img" / "course"
 README = ROOT / "README.md"
 SIZE = (240, 135)
@@ -36,7 +36,7 @@ def main() -> int:
         image = render(str(path), FrameState(size=SIZE, time=TIME), ctx=ctx)
         out = IMAGES / f"{path.stem}.png"
         write_png(out, image)
-        cells.append(f"[![{scene.name}](docs/img/course/{out.name})](shaders/course/{path.name})<br>"
+        cells.append(f"[![{scene.name}](docs/img/course/{out.name})](examples/course/{path.name})<br>"
                      f"`{path.name}`")
     seconds = time.perf_counter() - started
     rows = ["| " + " | ".join([""] * COLUMNS) + " |", "|" + "---|" * COLUMNS]

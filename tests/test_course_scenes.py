@@ -1,4 +1,4 @@
-"""The course's reference scenes (shaders/course/): each one loads, renders NaN-free, and matches its golden image
+"""The course's reference scenes (examples/course/): each one loads, renders NaN-free, and matches its golden image
 (shader_snapshot, 160x90, iTime 1; goldens made on llvmpipe); the files are what `scene import-course` makes of
 the course's scene list, so the data and the files cannot drift apart."""
 
@@ -14,7 +14,7 @@ from shadertoy_local.course.convert import import_course
 from shadertoy_local.output.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
-COURSE = ROOT / "shaders" / "course"
+COURSE = ROOT / "examples" / "course"
 COURSE_JSON = ROOT / "tests" / "course_scenes" / "course-scenes.json"  # vendored (MIT): see its FROM.md
 TEMPLATE = ROOT / "tests" / "course_template"
 SHARED = ROOT.parent / "shared"  # the project's own copies, beside the checkout where it has them
@@ -32,7 +32,7 @@ def test_all_course_scenes_and_ours_are_there():
 
 
 def test_files_are_the_import_of_the_template(tmp_path):
-    """shaders/course/ is `scene import-course` of the template's own src/scenes.js (tests/course_template)."""
+    """examples/course/ is `scene import-course` of the template's own src/scenes.js (tests/course_template)."""
     written = import_course(TEMPLATE, tmp_path)
     assert len(written) == 15
     for path in written:

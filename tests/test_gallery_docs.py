@@ -1,9 +1,10 @@
-"""shaders/gallery.glsl and docs/sdf.md (written by scripts/sdf_docs.py), on the real renderer.
+"""examples/gallery.glsl and docs/sdf.md (written by scripts/sdf_docs.py), on the real renderer.
 
 The gallery renders at 160x90 into RGBA32F (as #version 300 es and 330 core) without a single non-finite value and
 shows its colourful objects; its bound (map() evaluates the 2 x 2 cells around p, not 34 objects) gives the same
 image as evaluating every object; every object stays inside the part of its cell that the bound assumes; and it
-draws every 3D primitive of shaders/sdf/. The page names every sd*/ud* function defined in shaders/sdf/*.glsl
+draws every 3D primitive of shadertoy_local/shaders/sdf/. The page names every sd*/ud* function defined in
+shadertoy_local/shaders/sdf/*.glsl
 (found here with a regex of its own, not the script's parser) and every image it shows exists.
 """
 
@@ -20,8 +21,8 @@ from shadertoy_local import FrameState
 from shadertoy_local.output.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
-GALLERY = ROOT / "shaders" / "gallery.glsl"
-SDF_DIR = ROOT / "shaders" / "sdf"
+GALLERY = ROOT / "examples" / "gallery.glsl"
+SDF_DIR = ROOT / "shadertoy_local" / "shaders" / "sdf"
 PAGE = ROOT / "docs" / "sdf.md"
 SIZE = (160, 90)
 
@@ -35,7 +36,8 @@ DEFINITION_RE = re.compile(r"^\w+\s+((?:sd|ud)\w*)\s*\(([^)]*)\)[^;{]*\{", re.M)
 
 
 def definitions() -> list[tuple[str, int, bool]]:
-    """(name, number of parameters, whether the first is a vec3 point) of every sd*/ud* function in shaders/sdf/."""
+    """(name, number of parameters, whether the first is a vec3 point) of every sd*/ud* function in
+    shadertoy_local/shaders/sdf/."""
     out = []
     for path in sorted(SDF_DIR.glob("*.glsl")):
         for name, params in DEFINITION_RE.findall(path.read_text()):

@@ -1,4 +1,5 @@
-"""The marcher (shaders/raymarch.glsl) on the hard cases H1-H12 of raymarching.md, against float64 references.
+"""The marcher (shadertoy_local/shaders/raymarch.glsl) on the hard cases H1-H12 of raymarching.md, against float64
+references.
 
 Each case renders the library's raw per-pixel outputs on the real renderer (shadertoy_local.measure.probe: hit, t,
 steps, normal, exhausted, ...) and compares them with an analytic float64 answer where there is one (planes, spheres,

@@ -1,4 +1,4 @@
-"""shaders/noise.glsl against its float64 twin (shadertoy_local.sdf.noise), on the real renderer.
+"""shadertoy_local/shaders/noise.glsl against its float64 twin (shadertoy_local.sdf.noise), on the real renderer.
 
 Each case is evaluated in a fragment shader under #version 300 es and 330 core at 10,240 seeded inputs (two RGBA32F
 textures in, an RGBA32F target out) and compared with the twin at the same float32 inputs. The hashes must agree
@@ -318,7 +318,7 @@ def test_twin_rejects_bad_input():
         noise.pcgHash(np.zeros(3))
 
 
-NOISE_FILE = Path(__file__).resolve().parent.parent / "shaders" / "noise.glsl"
+NOISE_FILE = Path(__file__).resolve().parent.parent / "shadertoy_local" / "shaders" / "noise.glsl"
 
 
 def test_file_stands_alone(ctx):

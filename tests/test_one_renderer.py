@@ -212,9 +212,11 @@ def test_scene_package_loads_without_gl():
     """A real import of every scene module (the package's __init__ kept out, so what loads is what scene/ pulls in),
     then the generic shader's source and uniforms made: no GL module of ours or GL library gets loaded."""
     code = f"""
-import importlib, json, sys, types
-root = types.ModuleType("shadertoy_local")
-root.__path__ = [{str(PACKAGE)!r}]
+import importlib.util, json, sys
+# The package as a module object whose __init__ never runs (a real spec, so importlib.resources finds its data).
+spec = importlib.util.spec_from_file_location("shadertoy_local", {str(PACKAGE / "__init__.py")!r},
+                                              submodule_search_locations=[{str(PACKAGE)!r}])
+root = importlib.util.module_from_spec(spec)
 sys.modules["shadertoy_local"] = root
 for name in ("catalog", "generic", "glsl", "locate", "model", "twin"):
     importlib.import_module("shadertoy_local.scene." + name)
@@ -228,6 +230,5 @@ print(json.dumps(sorted(sys.modules)))
     assert proc.returncode == 0, proc.stderr
     loaded = set(json.loads(proc.stdout))
     assert "shadertoy_local.scene.generic" in loaded and "shadertoy_local.source.assembly" in loaded
-    ours = {"shadertoy_local." + m for m in ("renderer", "multipass", "context", "textures", "glraw",
-                                             "generic_scene_renderer", "headless", "build")}
+    ours = {m for m in loaded if m.startswith(("shadertoy_local.gl", "shadertoy_local.output"))}
     assert not loaded & (ours | GL_LIBRARIES), loaded & (ours | GL_LIBRARIES)

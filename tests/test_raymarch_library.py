@@ -14,7 +14,7 @@ from shadertoy_local import FrameState
 from shadertoy_local.measure.probe import probe_march
 from shadertoy_local.output.headless import render
 
-SHADERS = Path(__file__).resolve().parent.parent / "shaders"
+SHADERS = Path(__file__).resolve().parent.parent / "shadertoy_local" / "shaders"
 LIBRARY_FILES = sorted(str(p.relative_to(SHADERS)) for d in ("raymarch", "lighting")
                        for p in (SHADERS / d).glob("*.glsl"))
 UMBRELLAS = ["sdf.glsl", "raymarch.glsl", "lighting.glsl", "quat.glsl", "camera.glsl", "noise.glsl"]

@@ -103,11 +103,11 @@ smooth = 0.02
 
 
 def course_scenes() -> list[tuple[str, object]]:
-    """The course scenes of shaders/course/ (what `scene import-course` makes of the course data; a test in
+    """The course scenes of examples/course/ (what `scene import-course` makes of the course data; a test in
     test_course_scenes.py keeps them equal), fractal scenes and our own original left out: the generic shader,
     like the course template's buffers, holds only spheres, boxes and tori."""
     out = []
-    for path in sorted((ROOT / "shaders" / "course").glob("*.toml")):
+    for path in sorted((ROOT / "examples" / "course").glob("*.toml")):
         if path.stem in ("fractal", "weird", "original"):
             continue
         scene = load_scene(path)

@@ -1,4 +1,5 @@
-"""The domain and modifier operators of shaders/sdf/ (round_onion, elongate, revolution_extrusion, symmetry,
+"""The domain and modifier operators of shadertoy_local/shaders/sdf/ (round_onion, elongate, revolution_extrusion,
+symmetry,
 repetition, deform, scale, material) against their float64 twins (shadertoy_local.sdf.domain, .modifiers).
 
 1. GLSL against the twin on the real renderer, under #version 300 es and 330 core, at the 10,240 seeded points of
@@ -10,7 +11,7 @@ repetition, deform, scale, material) against their float64 twins (shadertoy_loca
    and, for a symmetric object inside its cell, equal to the distance to the nearest of all copies; known values
    of elongated, revolved, extruded, mirrored, scaled and rounded shapes; the operators documented as exact or as
    bounds are 1-Lipschitz; the deformations' measured Lipschitz constants stay below the bounds documented in
-   shaders/sdf/deform.glsl and come close to them (so the bounds are not loose).
+   shadertoy_local/shaders/sdf/deform.glsl and come close to them (so the bounds are not loose).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The fractal distance estimators (shaders/sdf/mandelbulb.glsl, apollonian.glsl) against their float64 twins
+"""The fractal distance estimators (shadertoy_local/shaders/sdf/mandelbulb.glsl, apollonian.glsl) against their
+float64 twins
 (shadertoy_local.sdf.fractals), on the real renderer, and the estimates against the surfaces they describe.
 
 1. GLSL against the twin, under #version 300 es and 330 core, at 10,240 float32 points each: half random (over
@@ -446,7 +447,7 @@ def test_marching_needs_no_step_scale(ctx, scene):
 def test_headers_label_them_estimates():
     """The headers say what these are (scripts/sdf_docs.py takes the first label after each signature, here
     "not Lipschitz"), and neither claims to be exact or a bound."""
-    root = Path(__file__).resolve().parent.parent / "shaders" / "sdf"
+    root = Path(__file__).resolve().parent.parent / "shadertoy_local" / "shaders" / "sdf"
     for name, fn in (("mandelbulb.glsl", "sdMandelbulb"), ("apollonian.glsl", "sdApollonian")):
         header = " ".join(line[3:] for line in (root / name).read_text().splitlines()[:5] if line.startswith("//"))
         after = header.split(f"float {fn}(vec3 p)", 1)[1]

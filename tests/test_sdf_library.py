@@ -1,4 +1,5 @@
-"""The GLSL distance library (shaders/sdf/) against its float64 twin (shadertoy_local.sdf), on the real renderer.
+"""The GLSL distance library (shadertoy_local/shaders/sdf/) against its float64 twin (shadertoy_local.sdf), on the
+real renderer.
 
 Every primitive and operator is evaluated in a fragment shader, under #version 300 es and 330 core, at 10,240
 seeded points (uploaded as an RGBA32F texture, one point per texel; the distance is written to an RGBA32F target)
@@ -290,7 +291,7 @@ def test_import_is_lazy():
         == "False"
 
 
-SDF_DIR = Path(__file__).resolve().parent.parent / "shaders" / "sdf"
+SDF_DIR = Path(__file__).resolve().parent.parent / "shadertoy_local" / "shaders" / "sdf"
 SDF_FILES = sorted(p.name for p in SDF_DIR.glob("*.glsl"))
 
 

@@ -1,4 +1,5 @@
-"""Two properties of the existing primitives and operators of shaders/sdf/, checked on their float64 twins
+"""Two properties of the existing primitives and operators of shadertoy_local/shaders/sdf/, checked on their float64
+twins
 (shadertoy_local.sdf) with the cases of test_sdf_library.CASES.
 
 1. Exact ones have a unit gradient: |grad f| by central differences (h = 1e-6) is within GRAD_TOL of 1 at random

@@ -1,4 +1,5 @@
-"""shaders/quat.glsl and shaders/camera.glsl against their float64 twins (shadertoy_local.sdf.quat, .camera).
+"""shadertoy_local/shaders/quat.glsl and shadertoy_local/shaders/camera.glsl against their float64 twins
+(shadertoy_local.sdf.quat, .camera).
 
 Each function is evaluated in a fragment shader under #version 300 es and 330 core at 10,240 seeded inputs (two
 RGBA32F textures in, an RGBA32F target out; matrices one column per case) and compared with the twin at the same
@@ -392,7 +393,7 @@ def test_twin_rejects_bad_shapes():
         camera.setCamera(np.zeros(2), np.zeros(3))
 
 
-SHADERS = Path(__file__).resolve().parent.parent / "shaders"
+SHADERS = Path(__file__).resolve().parent.parent / "shadertoy_local" / "shaders"
 
 
 @pytest.mark.parametrize("name, call", [("quat", "qRotate(qFromEulerDeg(vec3(p, 1.0)), vec3(1.0))"),

@@ -18,7 +18,7 @@ from shadertoy_local.gl.program import Target
 from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.input import KeyTimeline
 from shadertoy_local.project.model import Project
-from shadertoy_local.source.assembly import ShaderSource, bundled_shader_dir
+from shadertoy_local.source.assembly import ShaderSource
 
 if TYPE_CHECKING:
     import moderngl
@@ -28,7 +28,9 @@ if TYPE_CHECKING:
 
 def default_demo_path() -> str:
     """The bundled default demo shader."""
-    return str(bundled_shader_dir() / "demo" / "default.glsl")
+    from importlib.resources import files
+
+    return str(Path(str(files("shadertoy_local") / "demo" / "default.glsl")))
 
 
 def as_project(shader: str | os.PathLike[str] | ShaderSource | Project, *, assets: Path | None = None,

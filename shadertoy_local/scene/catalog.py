@@ -1,4 +1,4 @@
-"""What a scene file may name: the library's 3D primitives, read from the GLSL under shaders/sdf/ (name,
+"""What a scene file may name: the library's 3D primitives, read from the GLSL under shadertoy_local/shaders/sdf/ (name,
 overloads with their parameter types, the file that defines it), with the float64 twin of each."""
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ objects, transforms and operators as the compiled GLSL of glsl.py, in the same o
 
 Example:
     >>> from shadertoy_local.scene import load_scene, scene_distance  # doctest: +SKIP
-    >>> f = scene_distance(load_scene("shaders/course/union.toml"))  # doctest: +SKIP
+    >>> f = scene_distance(load_scene("examples/course/union.toml"))  # doctest: +SKIP
     >>> f(points, time=1.5)  # (N,) float64  # doctest: +SKIP
 """
 

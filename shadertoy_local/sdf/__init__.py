@@ -1,4 +1,4 @@
-"""Float64 twins of the GLSL distance library in shaders/sdf/: same names, argument orders and meanings.
+"""Float64 twins of the GLSL distance library in shadertoy_local/shaders/sdf/: same names, argument orders and meanings.
 
 Each function takes points of shape (N, 3) (or (N, 2) for the 2D ones; the operators and modifiers take arrays
 of distances) and returns float64 of shape (N,); the point transforms (opTwist, opRepetition, ...) return the

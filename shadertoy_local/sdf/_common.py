@@ -1,4 +1,4 @@
-"""Array helpers shared by the float64 twins of shaders/sdf/."""
+"""Array helpers shared by the float64 twins of shadertoy_local/shaders/sdf/."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Float64 twins of shaders/camera.glsl: setCamera, rayDirection, cameraPixelAngle and the iMouse orbit camera.
+"""Float64 twins of shadertoy_local/shaders/camera.glsl: setCamera, rayDirection, cameraPixelAngle and the iMouse
+orbit camera.
 
 Arrays broadcast over leading axes: setCamera takes eyes and targets of shape (..., 3) and returns camera-to-world
 matrices (..., 3, 3) whose columns are right, up and forward (m[..., :, 2] = normalize(ta - ro));

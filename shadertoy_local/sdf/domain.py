@@ -1,4 +1,5 @@
-"""Float64 twins of the point transforms in shaders/sdf/ (elongate, revolution_extrusion, symmetry, repetition,
+"""Float64 twins of the point transforms in shadertoy_local/shaders/sdf/ (elongate, revolution_extrusion, symmetry,
+repetition,
 deform, scale): each takes points p of shape (N, 3) and returns the point (N, 3) at which to evaluate a primitive
 (opElongateExact: (N, 4), the point and the inside term w; opRevolution: (N, 2), a point for a 2D primitive).
 
@@ -76,14 +77,14 @@ def opLimitedRepetition(p: ArrayLike, s: float, l: Vec) -> Array:  # noqa: E741 
 
 
 def opTwist(p: ArrayLike, k: float) -> Array:
-    """p turned about +y by the angle k * y (not Lipschitz-1: see shaders/sdf/deform.glsl)."""
+    """p turned about +y by the angle k * y (not Lipschitz-1: see shadertoy_local/shaders/sdf/deform.glsl)."""
     q = points(p, 3)
     c, s = np.cos(k * q[:, 1]), np.sin(k * q[:, 1])
     return np.stack([c * q[:, 0] + s * q[:, 2], q[:, 1], c * q[:, 2] - s * q[:, 0]], axis=1)
 
 
 def opCheapBend(p: ArrayLike, k: float) -> Array:
-    """The xy plane turned by the angle k * x (not Lipschitz-1: see shaders/sdf/deform.glsl)."""
+    """The xy plane turned by the angle k * x (not Lipschitz-1: see shadertoy_local/shaders/sdf/deform.glsl)."""
     q = points(p, 3)
     c, s = np.cos(k * q[:, 0]), np.sin(k * q[:, 0])
     return np.stack([c * q[:, 0] + s * q[:, 1], c * q[:, 1] - s * q[:, 0], q[:, 2]], axis=1)

@@ -1,4 +1,5 @@
-"""Float64 twins of the fractal distance estimators in shaders/sdf/ (mandelbulb.glsl, apollonian.glsl): points p of
+"""Float64 twins of the fractal distance estimators in shadertoy_local/shaders/sdf/ (mandelbulb.glsl,
+apollonian.glsl): points p of
 shape (N, 3), results of shape (N,), with the GLSL's iteration counts, bailout, guards and constants.
 
 Both are distance *estimates*, neither exact nor bounds: see the GLSL headers for how far they overshoot and the

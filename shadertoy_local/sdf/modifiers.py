@@ -1,4 +1,5 @@
-"""Float64 twins of the distance modifiers in shaders/sdf/ (round_onion, revolution_extrusion's opExtrusion,
+"""Float64 twins of the distance modifiers in shadertoy_local/shaders/sdf/ (round_onion, revolution_extrusion's
+opExtrusion,
 deform's opDisplace, material): element-wise on arrays of distances; material values are (N, 2) arrays of
 (distance, material id) rows, like GLSL's vec2.
 

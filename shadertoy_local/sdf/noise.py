@@ -1,4 +1,5 @@
-"""Float64 twins of shaders/noise.glsl: the PCG hash (bit for bit the GLSL's), value and gradient noise, fbm.
+"""Float64 twins of shadertoy_local/shaders/noise.glsl: the PCG hash (bit for bit the GLSL's), value and gradient
+noise, fbm.
 
 The noise functions take points of shape (N, 2) or (N, 3) (the GLSL's vec2 and vec3 overloads) and return
 float64 of shape (N,). The hashes work on uint32 arrays: pcgHash(x), pcgHash(x, y) and pcgHash(x, y, z) are the

@@ -1,4 +1,4 @@
-"""Float64 twins of shaders/sdf/operators.glsl: element-wise on arrays of distances."""
+"""Float64 twins of shadertoy_local/shaders/sdf/operators.glsl: element-wise on arrays of distances."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Float64 twins of shaders/sdf/2d.glsl: points p of shape (N, 2), results of shape (N,)."""
+"""Float64 twins of shadertoy_local/shaders/sdf/2d.glsl: points p of shape (N, 2), results of shape (N,)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Float64 twins of the 3D primitives in shaders/sdf/: points p of shape (N, 3), results of shape (N,).
+"""Float64 twins of the 3D primitives in shadertoy_local/shaders/sdf/: points p of shape (N, 3), results of shape (N,).
 
-Same names, argument orders and meanings as the GLSL (iq's), y up; see shaders/sdf/README.md.
+Same names, argument orders and meanings as the GLSL (iq's), y up; see shadertoy_local/shaders/sdf/README.md.
 """
 
 from __future__ import annotations

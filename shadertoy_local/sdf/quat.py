@@ -1,4 +1,5 @@
-"""Float64 twins of shaders/quat.glsl: quaternions as (x, y, z, w) with w the scalar part, rotation matrices.
+"""Float64 twins of shadertoy_local/shaders/quat.glsl: quaternions as (x, y, z, w) with w the scalar part, rotation
+matrices.
 
 Every function works on arrays: the last axis holds the vector (4 for quaternions, 3 for vectors, (3, 3) or
 (2, 2) for matrices) and any leading axes broadcast, so one call handles N rotations. Matrices are indexed

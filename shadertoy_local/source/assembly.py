@@ -147,10 +147,11 @@ void main() {
 
 
 def bundled_shader_dir() -> Path:
-    """The GLSL library shipped with the package (inside the wheel), or the checkout's shaders/ folder."""
-    package = Path(__file__).resolve().parents[1]  # shadertoy_local/ (this file is source/assembly.py)
-    inside = package / "shaders"
-    return inside if inside.is_dir() else package.parent / "shaders"
+    """The GLSL library, `shadertoy_local/shaders/`: package data, in a checkout and an install alike (the root of
+    `#include <...>`; the demo and the example scenes live elsewhere, so they are not includable by name)."""
+    from importlib.resources import files
+
+    return Path(str(files("shadertoy_local").joinpath("shaders")))
 
 
 def version_line(glsl_version: str) -> str:
