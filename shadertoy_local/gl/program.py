@@ -1,9 +1,6 @@
-"""The GL pieces the renderer (multipass.ProjectRenderer, and ImageRenderer over it) is built from: compiling a
-pass, setting uniforms, and the output targets a frame is drawn into and read back from.
-
-Nothing here reads a clock, file or keyboard. Readback flips rows so that row 0 of every returned array is the top
-row of the image (fragCoord.y = height - 0.5).
-"""
+"""The GL pieces the renderer (gl/renderer.py) is built from: compiling a pass (errors mapped to the user's
+files), setting uniforms, and the largest target size a context allows. Nothing here reads a clock, file or
+keyboard."""
 
 from __future__ import annotations
 
@@ -11,7 +8,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from shadertoy_local.errors import RenderError, ShaderCompileError
+from shadertoy_local.errors import ShaderCompileError
 from shadertoy_local.frame import FrameState
 from shadertoy_local.source.assembly import ENTRY_POINTS, AssembledSource
 from shadertoy_local.source.diagnostics import explain_host_errors, map_diagnostics, parse_log
@@ -20,7 +17,6 @@ if TYPE_CHECKING:
     import moderngl
 
 Target = Literal["rgba8", "rgba32f"]
-_DTYPES: dict[str, tuple[str, type]] = {"rgba8": ("f1", np.uint8), "rgba32f": ("f4", np.float32)}
 # Shadertoy's audio rate in Hz: iSampleRate, and the rate of the Sound pass (the one place it is written).
 SAMPLE_RATE = 44100
 
@@ -93,62 +89,3 @@ def set_frame_uniforms(program: moderngl.Program, state: FrameState,
         set_uniform(program, name, value)
     for unit in range(4):
         set_uniform(program, f"iChannel{unit}", unit)
-
-
-class OutputTargets:
-    """The framebuffers a frame's final image is drawn into: one RGBA8 and/or one RGBA32F of the current size."""
-
-    def __init__(self, ctx: moderngl.Context) -> None:
-        self.ctx = ctx
-        self._targets: dict[tuple[int, int, str], moderngl.Framebuffer] = {}
-        self._limit = size_limit(ctx)
-        self._unbound = ctx.detect_framebuffer(0)
-
-    def check_size(self, size: tuple[int, int]) -> None:
-        if max(size) > self._limit:
-            raise RenderError(f"size {size[0]}x{size[1]} is larger than this GL allows "
-                              f"({self._limit} pixels per side on {self.ctx.info['GL_RENDERER']})")
-
-    def get(self, size: tuple[int, int], target: str) -> moderngl.Framebuffer:
-        import moderngl
-
-        key = (size[0], size[1], target)
-        fbo = self._targets.get(key)
-        if fbo is None:
-            self.check_size(size)
-            try:
-                tex = self.ctx.texture(size, 4, dtype=_DTYPES[target][0])
-                fbo = self.ctx.framebuffer(color_attachments=[tex])
-            except moderngl.Error as exc:
-                raise RenderError(f"cannot create a {size[0]}x{size[1]} {target} target: {exc}") from None
-            # Keep one size per kind: a renderer that follows a resizing window must not pile up targets.
-            for old in [k for k in self._targets if k[2] == target]:
-                self.release_framebuffer(self._targets.pop(old))
-            self._targets[key] = fbo
-        return fbo
-
-    def read(self, size: tuple[int, int], target: str = "rgba8") -> np.ndarray:
-        """Read back the last frame drawn at `size` into `target`, row 0 on top."""
-        fbo = self._targets.get((size[0], size[1], target))
-        if fbo is None:
-            raise RenderError(f"nothing was drawn at {size[0]}x{size[1]} into {target}")
-        dtype_code, np_type = _DTYPES[target]
-        data = fbo.read(components=4, dtype=dtype_code, alignment=1)
-        return np.frombuffer(data, dtype=np_type).reshape(size[1], size[0], 4)[::-1].copy()
-
-    def unbind(self) -> None:
-        """Bind framebuffer 0: moderngl re-binds the framebuffer it last used, which must not be a deleted one."""
-        self._unbound.use()
-
-    def release_framebuffer(self, fbo: moderngl.Framebuffer) -> None:
-        """Free a framebuffer and its textures."""
-        self.unbind()
-        for tex in fbo.color_attachments:
-            tex.release()
-        fbo.release()
-
-    def release(self) -> None:
-        for fbo in self._targets.values():
-            self.release_framebuffer(fbo)
-        self._targets.clear()
-

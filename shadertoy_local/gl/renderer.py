@@ -8,6 +8,9 @@ pair of RGBA32F textures the size of the image: a pass draws into the back textu
 reader samples the front one. That single rule gives the site's read order: a buffer reading itself sees its
 previous frame, an earlier buffer its current frame, a later buffer its previous frame, and Image every buffer's
 current frame. Frame 0 (start or reset) clears every buffer; a resize keeps the bottom-left content.
+
+The renderer owns the output targets (OutputTargets) its Image pass draws into; readback flips rows so that row
+0 of every returned array is the top row of the image (fragCoord.y = height - 0.5).
 """
 
 from __future__ import annotations
@@ -21,16 +24,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from shadertoy_local import validate
-from shadertoy_local.errors import ShaderCompileError
+from shadertoy_local.errors import RenderError, ShaderCompileError
 from shadertoy_local.frame import FrameState, wrap_time
 from shadertoy_local.gl import raw as glraw
 from shadertoy_local.gl.program import (
     SAMPLE_RATE,
-    OutputTargets,
     Target,
     compile_program,
     set_frame_uniforms,
     set_uniform,
+    size_limit,
 )
 from shadertoy_local.gl.textures import cubemap_texture, image_texture, volume_texture
 from shadertoy_local.input import KeyboardState
@@ -51,6 +54,69 @@ FACE_CORNERS = (
     ((-1, 1, 1), (1, 1, 1), (1, -1, 1), (-1, -1, 1)),
     ((1, 1, -1), (-1, 1, -1), (-1, -1, -1), (1, -1, -1)),
 )
+
+
+
+# The output targets' texture dtypes: moderngl's code and numpy's type.
+_DTYPES: dict[str, tuple[str, type]] = {"rgba8": ("f1", np.uint8), "rgba32f": ("f4", np.float32)}
+
+
+class OutputTargets:
+    """The framebuffers a frame's final image is drawn into: one RGBA8 and/or one RGBA32F of the current size."""
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._targets: dict[tuple[int, int, str], moderngl.Framebuffer] = {}
+        self._limit = size_limit(ctx)
+        self._unbound = ctx.detect_framebuffer(0)
+
+    def check_size(self, size: tuple[int, int]) -> None:
+        if max(size) > self._limit:
+            raise RenderError(f"size {size[0]}x{size[1]} is larger than this GL allows "
+                              f"({self._limit} pixels per side on {self.ctx.info['GL_RENDERER']})")
+
+    def get(self, size: tuple[int, int], target: str) -> moderngl.Framebuffer:
+        import moderngl
+
+        key = (size[0], size[1], target)
+        fbo = self._targets.get(key)
+        if fbo is None:
+            self.check_size(size)
+            try:
+                tex = self.ctx.texture(size, 4, dtype=_DTYPES[target][0])
+                fbo = self.ctx.framebuffer(color_attachments=[tex])
+            except moderngl.Error as exc:
+                raise RenderError(f"cannot create a {size[0]}x{size[1]} {target} target: {exc}") from None
+            # Keep one size per kind: a renderer that follows a resizing window must not pile up targets.
+            for old in [k for k in self._targets if k[2] == target]:
+                self.release_framebuffer(self._targets.pop(old))
+            self._targets[key] = fbo
+        return fbo
+
+    def read(self, size: tuple[int, int], target: str = "rgba8") -> np.ndarray:
+        """Read back the last frame drawn at `size` into `target`, row 0 on top."""
+        fbo = self._targets.get((size[0], size[1], target))
+        if fbo is None:
+            raise RenderError(f"nothing was drawn at {size[0]}x{size[1]} into {target}")
+        dtype_code, np_type = _DTYPES[target]
+        data = fbo.read(components=4, dtype=dtype_code, alignment=1)
+        return np.frombuffer(data, dtype=np_type).reshape(size[1], size[0], 4)[::-1].copy()
+
+    def unbind(self) -> None:
+        """Bind framebuffer 0: moderngl re-binds the framebuffer it last used, which must not be a deleted one."""
+        self._unbound.use()
+
+    def release_framebuffer(self, fbo: moderngl.Framebuffer) -> None:
+        """Free a framebuffer and its textures."""
+        self.unbind()
+        for tex in fbo.color_attachments:
+            tex.release()
+        fbo.release()
+
+    def release(self) -> None:
+        for fbo in self._targets.values():
+            self.release_framebuffer(fbo)
+        self._targets.clear()
 
 
 class BufferPair:
