@@ -32,6 +32,7 @@ from shadertoy_local.errors import ProjectError, ShaderCompileError, ShadertoyLo
 from shadertoy_local.gl.watchdog import Watchdog
 from shadertoy_local.live.events import EventStream, Messages, diagnostics_json
 from shadertoy_local.live.watch import DependencyWatcher
+from shadertoy_local.live.window import native_window_id
 from shadertoy_local.source.diagnostics import Diagnostic
 
 CAMERA_SPEED = 5.0      # main.js cameraVelocityConstant, units per second
@@ -311,7 +312,8 @@ class CourseWindow:
                                   f"{adapter}; watching files: {watcher.mode})\n{CONTROLS}")
                 self.events.emit("start", template=str(self.template_dir), scene=self.scene_name,
                                  scenes=[s.name for s in self.scenes], width=self.size, height=self.size,
-                                 adapter=adapter, watcher=watcher.mode, window_id=self._native_id())
+                                 adapter=adapter, watcher=watcher.mode,
+                                 window_id=native_window_id(self.glfw, self.window))
                 self._announce_load(list(self.wgsl_paths), True)
                 watcher.set_files([*self.wgsl_paths, self.scenes_path])
                 self._start = self._moved_at = _time.perf_counter()   # iTime 0 at the first frame
@@ -321,12 +323,6 @@ class CourseWindow:
                 watcher.close()
         self.events.emit("quit", frames=self.frames_drawn)
         return 0
-
-    def _native_id(self) -> int | None:
-        try:
-            return int(self.glfw.get_x11_window(self.window))
-        except Exception:  # not X11 (Wayland, macOS, Windows)
-            return None
 
     def _on_signal(self, signum: int) -> None:
         self.glfw.set_window_should_close(self.window, True)

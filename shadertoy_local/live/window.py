@@ -58,6 +58,14 @@ class RunOptions:
     frame_timeout: float = DEFAULT_FRAME_TIMEOUT_S  # seconds one pass may keep the GPU busy (0: no limit)
 
 
+def native_window_id(glfw: Any, window: Any) -> int | None:
+    """The X11 id of a glfw window (the `start` event's window_id, for xdotool), or None where it has none."""
+    try:
+        return int(glfw.get_x11_window(window))
+    except Exception:  # not X11 (Wayland, macOS, Windows)
+        return None
+
+
 class LiveWindow:
     """A window that shows a shader and reloads it on every save."""
 
@@ -113,7 +121,7 @@ class LiveWindow:
                      f"{self.ctx.info['GL_RENDERER']}; watching files: {self.watcher.mode})\n{CONTROLS}")
             self.events.emit("start", file=str(self.options.shader), width=fb[0], height=fb[1],
                              renderer=self.ctx.info["GL_RENDERER"], glsl_version=glsl_version,
-                             watcher=self.watcher.mode, window_id=self._native_id())
+                             watcher=self.watcher.mode, window_id=native_window_id(self.glfw, self.window))
             self._apply(self.reloader.load())
             self.watcher.set_files(self.reloader.dependencies)
             self._loop()
@@ -124,12 +132,6 @@ class LiveWindow:
             self.reloader.release()
         self.events.emit("quit", frames=self.frames_drawn)
         return 0
-
-    def _native_id(self) -> int | None:
-        try:
-            return int(self.glfw.get_x11_window(self.window))
-        except Exception:  # not X11 (Wayland, macOS, Windows)
-            return None
 
     def _install_callbacks(self) -> None:
         glfw, w = self.glfw, self.window
