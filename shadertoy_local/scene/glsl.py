@@ -13,8 +13,10 @@ import math
 import numpy as np
 
 from shadertoy_local import validate
+from shadertoy_local.scene.bounds import Bound
 from shadertoy_local.scene.catalog import library_file
 from shadertoy_local.scene.model import Scene, SceneError, SceneObject, Vec3
+from shadertoy_local.scene.plan import ObjectPlan, ScenePlan, plan_scene
 
 FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
 
@@ -135,29 +137,46 @@ class _Emitter:
         lines += [f"    return {call};", "}", ""]
         return lines
 
-    def combine(self, obj: SceneObject, i: int) -> str:
+    def combine(self, obj: SceneObject, i: int, guard: str) -> str:
         k = obj.smooth
         if obj.op == "union":
-            return f"    d = opSmoothUnion(d, object{i}(p), {num(k)});" if k else f"    d = min(d, object{i}(p));"
-        if obj.op == "subtraction":
-            return (f"    d = opSmoothSubtraction(object{i}(p), d, {num(k)});" if k
-                    else f"    d = max(-object{i}(p), d);")
-        return f"    d = opSmoothIntersection(d, object{i}(p), {num(k)});" if k else f"    d = max(d, object{i}(p));"
+            step = f"d = opSmoothUnion(d, object{i}(p), {num(k)});" if k else f"d = min(d, object{i}(p));"
+        elif obj.op == "subtraction":
+            step = f"d = opSmoothSubtraction(object{i}(p), d, {num(k)});" if k else f"d = max(-object{i}(p), d);"
+        else:
+            step = f"d = opSmoothIntersection(d, object{i}(p), {num(k)});" if k else f"d = max(d, object{i}(p));"
+        return f"    {guard}{step}"
 
-    def color_step(self, obj: SceneObject, i: int) -> list[str]:
+    def color_step(self, obj: SceneObject, i: int, guard: str) -> list[str]:
         colour = vec(obj.color)
         if obj.trap_color is not None:
             trap = obj.shape.name[2].lower() + obj.shape.name[3:] + "Trap"
             colour = f"mix({colour}, {vec(obj.trap_color)}, {trap}(p - {vec(obj.position)}))"
         k = num(obj.smooth)
         if obj.op == "union":
-            return [f"    b = opSmoothUnionBlend(d, object{i}(p), {k});",
-                    f"    d = b.x; col = mix(col, {colour}, b.y);"]
-        if obj.op == "subtraction":
-            return [f"    b = opSmoothSubtractionBlend(object{i}(p), d, {k});",
-                    f"    d = b.x; col = mix({colour}, col, b.y);"]
-        return [f"    b = opSmoothIntersectionBlend(d, object{i}(p), {k});",
-                f"    d = b.x; col = mix(col, {colour}, b.y);"]
+            lines = [f"b = opSmoothUnionBlend(d, object{i}(p), {k});", f"d = b.x; col = mix(col, {colour}, b.y);"]
+        elif obj.op == "subtraction":
+            lines = [f"b = opSmoothSubtractionBlend(object{i}(p), d, {k});", f"d = b.x; col = mix({colour}, col, b.y);"]
+        else:
+            lines = [f"b = opSmoothIntersectionBlend(d, object{i}(p), {k});",
+                     f"d = b.x; col = mix(col, {colour}, b.y);"]
+        if not guard:
+            return [f"    {line}" for line in lines]
+        return [f"    {guard}{{", *(f"        {line}" for line in lines), "    }"]
+
+
+def _guard(slot: int, plan: ObjectPlan) -> str:
+    """`if (near(slot, p, reach)) ` before the step of an object the plan lets map() skip (plan.py); slot is its
+    place in the BOUND_* arrays."""
+    assert plan.bound is not None
+    # Inside its bound an object's distance is not bounded below, hence the max(..., 0.0).
+    if plan.rule == "union":
+        reach = f"max(d + {num(plan.margin)}, 0.0)" if plan.margin else "max(d, 0.0)"
+    else:
+        reach = f"max({num(plan.margin)} - d, 0.0)" if plan.margin else "max(-d, 0.0)"
+    if plan.bound.slope != 1.0:
+        reach = f"{num(plan.bound.slope)} * {reach}"
+    return f"if (near({slot}, p, {reach})) "
 
 
 def _guarded(define: str) -> list[str]:
@@ -165,10 +184,109 @@ def _guarded(define: str) -> list[str]:
     return [f"#ifndef {name}", define, "#endif"]
 
 
+def _bound_arrays(prefix: str, bounds: tuple[Bound, ...] | list[Bound]) -> list[str]:
+    n = len(bounds)
+    return [f"const vec4 {prefix}_SPHERE[{n}] = vec4[{n}]("
+            + ", ".join(f"vec4({', '.join(num(c) for c in b.center)}, {num(b.radius)})" for b in bounds) + ");",
+            f"const vec3 {prefix}_LO[{n}] = vec3[{n}](" + ", ".join(vec(b.lo) for b in bounds) + ");",
+            f"const vec3 {prefix}_HI[{n}] = vec3[{n}](" + ", ".join(vec(b.hi) for b in bounds) + ");"]
+
+
+def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
+    """The bounds and what uses them (scene/plan.py): near() for map()'s skipping, the regions with the ray
+    intervals through them, the primary march with the analytic floor, the sun's shadow and the AO."""
+    lines = ["// ---- Bounds (scene/bounds.py, scene/plan.py): march only where something is. -D RM_BOUNDS=0 marches",
+             "// every ray whole and evaluates every object everywhere, as classic sphere tracing does."]
+    skippable = [o.bound for o in plan.objects if o.bound is not None and o.rule != "always"]
+    if skippable:
+        lines += ["// The bounds of the objects map() may skip: a sphere (centre, radius) and a box [lo, hi] each, in",
+                  "// world space, valid at every time; outside, the object's distance is at least the distance to the",
+                  "// bound (over its slope, where that is not 1).",
+                  *_bound_arrays("BOUND", skippable),
+                  "",
+                  "// Whether map() must evaluate object i at p: its bound is nearer than `reach`.",
+                  "bool near(int i, vec3 p, float reach)", "{", "#if RM_BOUNDS",
+                  "    return rmBoundDistance(p, BOUND_SPHERE[i], BOUND_LO[i], BOUND_HI[i]) < reach;",
+                  "#else", "    return true;", "#endif", "}", ""]
+    if plan.regions is None:
+        return lines
+    regions = plan.regions
+    outline_pad = num(s.outline.width) if s.outline.enabled else "0.0"
+    reach_slope = max([b.slope for b in regions] + [1.0])
+    what = "the floor plane" if s.floor.enabled else "empty space"
+    if regions:
+        lines += [f"// The regions where the scene differs from {what}: rays are marched only inside them.",
+                  *_bound_arrays("REGION", regions),
+                  "",
+                  "// The ray's interval through region i, grown by pad and by the hit threshold there "
+                  "(raymarch/intervals.glsl).",
+                  "vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)", "{",
+                  "    vec4 s = REGION_SPHERE[i];",
+                  "    return rmRayBound(ro, rd, s, REGION_LO[i], REGION_HI[i], pad + rmBoundPad(ro, s.xyz, s.w));",
+                  "}", "",
+                  "// Whether p is within `reach` of a region.",
+                  "bool nearRegion(vec3 p, float reach)", "{",
+                  "    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {",
+                  "        if (rmBoundDistance(p, REGION_SPHERE[i], REGION_LO[i], REGION_HI[i]) < reach) return true;",
+                  "    }", "    return false;", "}", ""]
+    else:
+        lines += [f"// Nothing in the scene differs from {what}: no region, so no ray needs marching.",
+                  "vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)", "{", "    return vec2(1.0, -1.0);", "}",
+                  "",
+                  "bool nearRegion(vec3 p, float reach)", "{", "    return false;", "}", ""]
+    if plan.analytic_floor:
+        lines += ["// The primary ray: marched inside the regions up to the floor, which is hit in closed form where",
+                  "// no region covers it (its normal is then exactly up). onFloor: the hit is that closed-form one.",
+                  "RMHit marchScene(vec3 ro, vec3 rd, out bool onFloor)", "{",
+                  f"    float tFloor = rmIntersectPlane(ro, rd, vec3(0.0, 1.0, 0.0), {plane_h});",
+                  "    bool analytic = tFloor > 0.0 && tFloor <= RM_TMAX && "
+                  f"!rmInBounds(ro, rd, tFloor, {outline_pad});",
+                  f"    RMHit h = rmMarchBounded(ro, rd, RM_TMIN, analytic ? tFloor : RM_TMAX, {outline_pad});",
+                  "    onFloor = analytic && !h.hit && !h.exhausted;",
+                  "    if (onFloor) {",
+                  "        h = RMHit(true, tFloor, h.steps, 0.0, false, false, 0.0, h.closest);",
+                  "        rmReplacePrimary(h);",
+                  "    }",
+                  "    return h;", "}", ""]
+    else:
+        lines += ["// The primary ray: marched inside the regions only.",
+                  "RMHit marchScene(vec3 ro, vec3 rd, out bool onFloor)", "{",
+                  "    onFloor = false;",
+                  f"    return rmMarchBounded(ro, rd, RM_TMIN, RM_TMAX, {outline_pad});",
+                  "}", ""]
+    if s.shadows.enabled:
+        tmin, tmax = num(s.shadows.tmin), num(s.shadows.tmax)
+        if s.shadows.kind == "soft":
+            k = num(1.0 / s.shadows.width)
+            whole = f"rmSoftShadow(ro, l, {tmin}, {tmax}, {k})"
+            bounded = f"rmSoftShadowBounded(ro, l, {tmin}, {tmax}, {k}, {num(s.shadows.tmax * s.shadows.width)})"
+            low_sun = f"l.y * {k} < 2.0"
+            why = "a sun this low (or below the horizon) meets the floor's own penumbra: march the whole ray"
+            pad_note = "grown by the penumbra's reach, tmax * width"
+        else:
+            whole = f"rmHardShadow(ro, l, {tmin}, {tmax})"
+            bounded = f"rmHardShadowBounded(ro, l, {tmin}, {tmax}, 0.0)"
+            low_sun = "l.y <= 0.0"
+            why = "a sun below the horizon is behind the floor: march the whole ray"
+            pad_note = "as they are"
+        lines += [f"// The sun's shadow from ro toward l: marched only inside the regions, {pad_note}.",
+                  "float sunShadow(vec3 ro, vec3 l)", "{",
+                  *([f"    if ({low_sun}) return {whole};   // {why}"] if plan.analytic_floor else []),
+                  f"    return {bounded};", "}", ""]
+    if s.ao.enabled:
+        lines += ["// AO: its taps reach RM_AO_START + RM_AO_SPAN along n; farther than (1 + slope) times that from",
+                  "// every region they see only the floor plane (or nothing), which occludes nothing: open.",
+                  "float ambientOcclusion(vec3 p, vec3 n)", "{",
+                  f"    if (!nearRegion(p, {num(1.0 + reach_slope)} * (RM_AO_START + RM_AO_SPAN))) return 1.0;",
+                  "    return rmAO(p, n);", "}", ""]
+    return lines
+
+
 def compile_scene(scene: Scene) -> str:
     """The scene as GLSL text for an image pass (see the module doc)."""
     s = validate.instance("scene", scene, Scene, " (from load_scene(path))")
     e = _Emitter(s)
+    plan = plan_scene(s)
     objects: list[str] = []
     for i, obj in enumerate(s.objects):
         objects += e.object_function(i, obj)
@@ -176,25 +294,30 @@ def compile_scene(scene: Scene) -> str:
         e.include(library_file("opSmoothUnion"))
         e.include(library_file("opSmoothUnionBlend"))
     features = [f"{len(s.objects)} object{'s' if len(s.objects) != 1 else ''}"]
-    start = (("p.y" if s.floor.height == 0.0 else f"p.y - {num(s.floor.height)}") if s.floor.enabled
-             else num(FAR))
+    floor_y = "p.y" if s.floor.height == 0.0 else f"p.y - {num(s.floor.height)}"
+    start = floor_y if s.floor.enabled else num(FAR)
+    # near() indexes the BOUND_* arrays by position among the objects that may be skipped.
+    skippable = [i for i, o in enumerate(plan.objects) if o.bound is not None and o.rule != "always"]
+    guards = [_guard(skippable.index(i), o) if i in skippable else "" for i, o in enumerate(plan.objects)]
+    skip_note = ("; an object is evaluated only where its bound is near enough to matter (near())" if skippable
+                 else "")
     map_fn = ["// The scene's distance: the objects combined in file order"
-              + (", starting from the floor (so cuts carve it too)." if s.floor.enabled else "."),
+              + (", starting from the floor (so cuts carve it too)" if s.floor.enabled else "") + skip_note + ".",
               "float map(vec3 p)", "{", f"    float d = {start};",
-              *(e.combine(obj, i) for i, obj in enumerate(s.objects)), "    return d;", "}", ""]
+              *(e.combine(obj, i, guards[i]) for i, obj in enumerate(s.objects)), "    return d;", "}", ""]
     color_fn = ["// The colour at a surface point: the same combination, blending colours with the operators' weights.",
                 "vec3 sceneColor(vec3 p)", "{", f"    float d = {start};",
                 f"    vec3 col = {vec(s.floor.color) if s.floor.enabled else vec((0.0, 0.0, 0.0))};"]
     if s.objects:
         color_fn.append("    vec2 b;")
     for i, obj in enumerate(s.objects):
-        color_fn += e.color_step(obj, i)
+        color_fn += e.color_step(obj, i, guards[i])
     color_fn += ["    return col;", "}", ""]
     if s.floor.enabled:
         features.append("a floor")
 
     defines = [f"#define RM_MAX_STEPS {s.march.max_steps}", f"#define RM_TMAX {num(s.march.max_distance)}",
-               f"#define RM_FOCAL {num(s.camera.focal_length)}"]
+               f"#define RM_FOCAL {num(s.camera.focal_length)}", f"#define RM_BOUNDS {int(s.march.bounds)}"]
     if s.march.epsilon is not None:
         defines += ["#define RM_EPS_PIXELS 0.0", f"#define RM_EPS_MIN {num(s.march.epsilon)}"]
     if s.march.step_scale != 1.0:
@@ -203,6 +326,8 @@ def compile_scene(scene: Scene) -> str:
         defines.append(f"#define RM_OMEGA {num(s.march.omega)}")
     if s.march.budget != "best":
         defines.append(f"#define RM_BUDGET_POLICY RM_BUDGET_{s.march.budget.upper()}")
+    if plan.regions is not None:
+        defines.append(f"#define RM_BOUND_COUNT {len(plan.regions)}")
     defines += [f"#define {name} {value}" for name, value in s.defines]
     if s.ao.enabled:
         # The course's AO: taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
@@ -211,6 +336,8 @@ def compile_scene(scene: Scene) -> str:
     e.include("raymarch.glsl")
     if s.shadows.enabled:
         e.include("lighting/shadow.glsl")
+        if plan.regions is not None:
+            e.include("lighting/shadow_intervals.glsl")
         features.append(f"{s.shadows.kind} shadows")
     if s.ao.enabled:
         e.include("lighting/ao.glsl")
@@ -220,6 +347,12 @@ def compile_scene(scene: Scene) -> str:
         features.append("an outline")
     if s.lights:
         features.append(f"{len(s.lights)} point light{'s' if len(s.lights) != 1 else ''}")
+    if plan.regions is not None:
+        features.append(f"bounds ({len(plan.regions)} region{'s' if len(plan.regions) != 1 else ''}"
+                        + (", the floor in closed form" if plan.analytic_floor else "") + ")")
+    elif skippable:
+        features.append("bounds for skipping objects (" + "; ".join(plan.notes) + ": rays are marched whole)")
+    bounded = _bounded_code(s, plan, num(-s.floor.height))
 
     sun = normalize(s.sun.direction)
     sky_fn = [
@@ -242,21 +375,31 @@ def compile_scene(scene: Scene) -> str:
     else:
         to_sun = "SUN_DIRECTION"
     if s.shadows.enabled:
+        origin = "rmShadowOrigin(p, n, h.t)"
         if s.shadows.kind == "soft":
-            shadow = (f"rmSoftShadow(rmShadowOrigin(p, n, h.t), {to_sun}, {num(s.shadows.tmin)}, "
-                      f"{num(s.shadows.tmax)}, {num(1.0 / s.shadows.width)})")
+            whole = (f"rmSoftShadow({origin}, {to_sun}, {num(s.shadows.tmin)}, {num(s.shadows.tmax)}, "
+                     f"{num(1.0 / s.shadows.width)})")
         else:
-            shadow = (f"rmHardShadow(rmShadowOrigin(p, n, h.t), {to_sun}, {num(s.shadows.tmin)}, "
-                      f"{num(s.shadows.tmax)})")
-        light_terms.append(f"        float sun = rmLambert(n, {to_sun}) * {shadow};")
+            whole = f"rmHardShadow({origin}, {to_sun}, {num(s.shadows.tmin)}, {num(s.shadows.tmax)})"
+        if plan.regions is not None:
+            light_terms += ["#if RM_BOUNDS",
+                            f"        float sun = rmLambert(n, {to_sun}) * sunShadow({origin}, {to_sun});", "#else",
+                            f"        float sun = rmLambert(n, {to_sun}) * {whole};", "#endif"]
+        else:
+            light_terms.append(f"        float sun = rmLambert(n, {to_sun}) * {whole};")
     else:
         light_terms.append(f"        float sun = rmLambert(n, {to_sun});")
-    ao = "rmAO(p, n) * (0.5 + 0.5 * n.y)" if s.ao.enabled else "1.0"
     ambient_dir = "rd" if s.sky.ambient_from == "view" else "n"
     ambient = f"sky({ambient_dir})" if s.sky.ambient == 1.0 else f"{num(s.sky.ambient)} * sky({ambient_dir})"
-    light_terms += [f"        vec3 light = {ambient} * {ao}"
-                    + (";   // ambient: the sky seen along the view ray" if ambient_dir == "rd" else ";"),
-                    "        light += SUN_COLOR * sun;"]
+    ambient_note = ";   // ambient: the sky seen along the view ray" if ambient_dir == "rd" else ";"
+    if s.ao.enabled and plan.regions is not None:
+        light_terms += ["#if RM_BOUNDS", "        float ao = ambientOcclusion(p, n);", "#else",
+                        "        float ao = rmAO(p, n);", "#endif",
+                        f"        vec3 light = {ambient} * ao * (0.5 + 0.5 * n.y){ambient_note}"]
+    else:
+        ao = "rmAO(p, n) * (0.5 + 0.5 * n.y)" if s.ao.enabled else "1.0"
+        light_terms.append(f"        vec3 light = {ambient} * {ao}{ambient_note}")
+    light_terms.append("        light += SUN_COLOR * sun;")
     for j, lt in enumerate(s.lights):
         light_terms += [f"        vec3 toLight{j} = {vec(lt.position)} - p;",
                         f"        light += {vec(tuple(c * lt.intensity for c in lt.color))} * "
@@ -265,6 +408,21 @@ def compile_scene(scene: Scene) -> str:
     far_test = f"length(p) <= {far}" if s.march.far_from == "origin" else f"h.t <= {far}"
     off = s.camera.pixel_offset
     pixel = f"fragCoord + {vec(off)}" if any(off) else "fragCoord"
+    if plan.regions is not None:
+        march = ["#if RM_BOUNDS", "    bool onFloor;", "    RMHit h = marchScene(ro, rd, onFloor);", "#else",
+                 "    bool onFloor = false;", "    RMHit h = rmMarch(ro, rd);", "#endif"]
+        normal = ["        vec3 n = onFloor ? vec3(0.0, 1.0, 0.0) : rmNormal(p, h.t);",
+                  "        rmKeepNormal(n);"]
+    else:
+        march = ["    RMHit h = rmMarch(ro, rd);"]
+        normal = ["        vec3 n = rmNormal(p, h.t);"]
+    outline = []
+    if s.outline.enabled:
+        # Only rays that see the sky: one headed down into the floor that stops short of it (out of steps, or past
+        # the far plane) has only passed close to the floor, which would draw dashes along the horizon.
+        sees_sky = " && rd.y >= 0.0" if s.floor.enabled else ""
+        outline = [f"    else if (!h.hit{sees_sky} && h.closest < {num(s.outline.width)}) col = {vec(s.outline.color)};"
+                   "   // the outline: rays that passed close to a surface and see the sky"]
     main = [
         "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
         "{",
@@ -273,16 +431,15 @@ def compile_scene(scene: Scene) -> str:
         f"    mat3 ca = setCamera(ro, {vec(s.camera.target)}, {num(math.radians(s.camera.roll))});",
         f"    vec3 rd = rayDirection(ca, {pixel}, iResolution.xy, RM_FOCAL);",
         "    vec3 col = sky(rd);",
-        "    RMHit h = rmMarch(ro, rd);",
+        *march,
         "    vec3 p = ro + rd * h.t;",
         f"    if (h.hit && {far_test}) {{   // a hit beyond the far plane shows the sky",
-        "        vec3 n = rmNormal(p, h.t);",
+        *normal,
         "        if (h.inside) n = -n;   // seen from inside a solid: the wall faces the camera",
         *light_terms,
         "        col = sceneColor(p) * light;",
         "    }",
-        *([f"    else if (!h.hit && h.closest < {num(s.outline.width)}) col = {vec(s.outline.color)};"
-           "   // the outline: rays that passed close to a surface"] if s.outline.enabled else []),
+        *outline,
         f"    fragColor = vec4(pow(max(col, vec3(0.0)), vec3({num(s.output.gamma)})), 1.0);",
         "}",
     ]
@@ -303,4 +460,4 @@ def compile_scene(scene: Scene) -> str:
     ]
     animate_fn = (["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel.",
                    *e.globals, "void animate()", "{", *e.animate, "}", ""] if e.animate else [])
-    return "\n".join([*header, *animate_fn, *objects, *map_fn, *color_fn, *sky_fn, *main]) + "\n"
+    return "\n".join([*header, *animate_fn, *objects, *bounded, *map_fn, *color_fn, *sky_fn, *main]) + "\n"

@@ -116,6 +116,7 @@ class March:
     max_distance: float = 1000.0   # rays stop here
     far_from: str = "camera"       # the far plane is a distance along the ray, or |p| from the world origin
     budget: str = "best"           # a ray that runs out of steps: best candidate, miss, or hit at the last t
+    bounds: bool = True            # march only inside the objects' bounds, the floor in closed form (scene/plan.py)
 
 
 @dataclass(frozen=True)
@@ -449,7 +450,8 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
                   m.number("step_scale", 1.0, above=0.0, maximum=1.0),
                   m.number("omega", 1.0, minimum=1.0, maximum=2.0) if m.has("omega") else None,
                   m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0),
-                  m.choice("far_from", FAR_FROM, "camera"), m.choice("budget", BUDGET_POLICIES, "best"))
+                  m.choice("far_from", FAR_FROM, "camera"), m.choice("budget", BUDGET_POLICIES, "best"),
+                  m.boolean("bounds", True))
     m.done()
     o = top.table("outline")
     outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05, above=0.0),

@@ -60,7 +60,32 @@ float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, fl
     return best;
 }
 
-RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
+// The pixel's first march, for the debug views: rmKeepPrimary keeps the first one reported (rmMarch and
+// rmMarchIntervals report theirs), rmReplacePrimary puts h in its place (a hit finished in closed form, like an
+// analytic floor behind a march that missed).
+void rmKeepPrimary(RMHit h)
+{
+#ifdef RM_DEBUG
+    if (!rmHasPrimary) {
+        rmPrimary = h;
+        rmHasPrimary = true;
+    }
+#endif
+}
+
+void rmReplacePrimary(RMHit h)
+{
+#ifdef RM_DEBUG
+    rmPrimary = h;
+    rmHasPrimary = true;
+#endif
+}
+
+// One sphere-traced span [tmin, tmax] with at most `budget` map() calls. mayStartInside: a negative distance at
+// tmin means the ray starts inside a solid (RM_INSIDE); a span that starts at a bound's entry point passes false:
+// there a negative d is the float32 residual of a surface touching the bound, or a surface crossed before the
+// span began, and either way the hit is at tmin.
+RMHit rmMarchSpan(vec3 ro, vec3 rd, float tmin, float tmax, int budget, bool mayStartInside)
 {
     RMHit res = RMHit(false, tmin, 0, 0.0, true, false, 0.0, 1e30);
     float side = 1.0;                 // -1 when marching out from inside
@@ -74,8 +99,16 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
     float bestRatio = 1e30;
     float bestD = 0.0;
     float bestMaterial = 0.0;
-    for (int i = RM_ZERO; i < RM_MAX_STEPS; i++) {
+    for (int i = RM_ZERO; i < budget; i++) {
         if (t > tmax) {
+            if (omega > 1.0 && stepLen > lastR) {
+                // An over-relaxed step left the span: it may have jumped a surface just inside its end, which the
+                // overlap check below would have caught had the span gone on. Take the plain step instead.
+                omega = 1.0;
+                t = lastT + lastR;
+                stepLen = lastR;
+                if (t <= tmax) continue;
+            }
             res.exhausted = false;
             break;
         }
@@ -84,13 +117,13 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
         res.steps++;
         res.closest = min(res.closest, d);
         if (i == 0 && d < 0.0) {
-#if RM_INSIDE
-            side = -1.0;
-            res.inside = true;
-#else
-            res = RMHit(true, t, 1, d, false, false, rmLastMaterial, d);
-            break;
-#endif
+            if (RM_INSIDE != 0 && mayStartInside) {
+                side = -1.0;
+                res.inside = true;
+            } else {   // inside, but no inner wall wanted (or the surface was crossed before the span): a hit here
+                res = RMHit(true, t, 1, d, false, false, rmLastMaterial, d);
+                break;
+            }
         }
         float r = side * d * RM_STEP_SCALE;      // safe radius: positive ahead of the surface
         if (omega > 1.0 && abs(r) + lastR < stepLen) {
@@ -138,12 +171,13 @@ RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
     } else if (!res.hit) {
         res.t = t;
     }
-#ifdef RM_DEBUG
-    if (!rmHasPrimary) {
-        rmPrimary = res;
-        rmHasPrimary = true;
-    }
-#endif
+    return res;
+}
+
+RMHit rmMarchRange(vec3 ro, vec3 rd, float tmin, float tmax)
+{
+    RMHit res = rmMarchSpan(ro, rd, tmin, tmax, RM_MAX_STEPS, true);
+    rmKeepPrimary(res);
     return res;
 }
 

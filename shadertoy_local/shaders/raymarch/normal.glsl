@@ -56,15 +56,22 @@ vec3 rmNormalAt(vec3 p, float h)
     return rmSafeNormalize(g);
 }
 
-vec3 rmNormal(vec3 p, float t)
+// Report n as the pixel's first normal for the debug views, if none was yet: rmNormal does; a normal known in
+// closed form (an analytic floor's) reports itself.
+void rmKeepNormal(vec3 n)
 {
-    vec3 n = rmNormalAt(p, rmNormalEps(p, t));
 #ifdef RM_DEBUG
     if (!rmHasNormal) {
         rmPrimaryNormal = n;
         rmHasNormal = true;
     }
 #endif
+}
+
+vec3 rmNormal(vec3 p, float t)
+{
+    vec3 n = rmNormalAt(p, rmNormalEps(p, t));
+    rmKeepNormal(n);
     return n;
 }
 

@@ -1,0 +1,78 @@
+"""What a compiled scene's bounded march may skip, decided from the scene at compile time (bounds.py gives each
+object's bound):
+
+- per object, when map() must evaluate it (bounds.py proves each rule): a union term where the bound's distance
+  is below max(d + 4k, 0) (d the running distance, k the smooth radius: the quadratic blend acts only where
+  |d1 - d2| < 4k, and the bound says nothing inside itself), a cut where it is below max(4k - d, 0), and an
+  intersection always (skipping it cannot give the exact value);
+- the regions where the scene's field differs from its floor plane (or from empty space when there is no floor):
+  primary, shadow and AO rays are marched only inside them, and everything outside is the floor, in closed form,
+  or the sky. A union adds its bound grown by 4k (the blend changes the field only where the object is below the
+  result + 4k), a cut adds its own, grown by 4k, only when it carves the floor, an intersection clips every region
+  to its bound and
+  ends the floor as an infinite plane. An unbounded object (repetition, an infinite primitive) leaves the scene
+  unbounded: rays are marched whole, as without bounds, and only the per-object skipping remains.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from shadertoy_local.scene.bounds import Bound, object_bound
+from shadertoy_local.scene.model import Scene
+
+
+@dataclass(frozen=True)
+class ObjectPlan:
+    bound: Bound | None    # None: evaluated everywhere
+    rule: str              # "union": evaluate where bound distance < slope * max(d + margin, 0); "cut": where
+                           # < slope * max(margin - d, 0); "always"
+    margin: float
+
+
+@dataclass(frozen=True)
+class ScenePlan:
+    objects: tuple[ObjectPlan, ...]
+    regions: tuple[Bound, ...] | None   # None: unbounded, rays are marched whole
+    analytic_floor: bool                # the floor is an infinite plane outside the regions: hit in closed form
+    notes: tuple[str, ...]              # why a part is marched whole, for the generated code's header
+
+
+def plan_scene(scene: Scene) -> ScenePlan:
+    floor = scene.floor.enabled          # the floor is still the whole plane (no intersection has clipped it)
+    regions: list[Bound] | None = []
+    notes: list[str] = []
+    objects: list[ObjectPlan] = []
+    for i, obj in enumerate(scene.objects):
+        bound = object_bound(obj, scene.defines)
+        k4 = 4.0 * obj.smooth
+        if bound is None:
+            notes.append(f"object {i} ({obj.shape.name}{', repeated' if obj.repeat else ''}) has no bound")
+        if obj.op == "union":
+            objects.append(ObjectPlan(bound, "union", k4) if bound else ObjectPlan(None, "always", 0.0))
+            if bound is None:
+                regions = None
+            elif regions is not None:
+                regions.append(bound.grown(k4))
+        elif obj.op == "subtraction":
+            objects.append(ObjectPlan(bound, "cut", k4) if bound else ObjectPlan(None, "always", 0.0))
+            if floor:   # the cut carves the floor: there the floor is no longer the plane
+                if bound is None:
+                    regions = None
+                elif regions is not None:
+                    regions.append(bound.grown(k4))
+        else:
+            objects.append(ObjectPlan(bound, "always", 0.0))
+            if bound is not None:
+                if floor or regions is None:
+                    regions = [bound]     # what is left of everything before lies inside the bound
+                else:
+                    regions = [c for c in (r.intersect(bound) for r in regions) if c is not None]
+                floor = False
+            elif floor:
+                regions = None            # the floor may be cut anywhere
+                floor = False
+    if scene.floor.enabled and not floor:
+        notes.append("an intersection ends the floor as a plane, so it is marched")
+    return ScenePlan(tuple(objects), None if regions is None else tuple(regions), floor and regions is not None,
+                     tuple(notes))
