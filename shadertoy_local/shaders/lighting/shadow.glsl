@@ -73,7 +73,13 @@ float rmSoftShadowImproved(vec3 ro, vec3 rd, float tmin, float tmax, float k)
         // one meet in a plane y = h^2 / (2 prevH) before t; the occluder's closest approach to the ray lies about
         // there, at sqrt(h^2 - y^2), closer than h at t itself. After a lengthened step the spheres need not meet
         // and say nothing (using y anyway turns surfaces black where the ray leaves them): the classic term.
-        float y = plainStep ? min(h * h / (2.0 * prevH), h) : 0.0;
+        // The approach sought lies between the two samples, so y stops at the previous one (y <= prevH), where
+        // the clearance sqrt(h^2 - prevH^2) is then the segment's narrowest. Beyond it (h > sqrt(2) prevH: the
+        // ray moves away from the occluder) the plane lies where earlier samples already cleared the ray, and as
+        // h -> 2 prevH (leaving straight along a normal: a light above a floor, the point of a sphere that faces
+        // it, or any ray receding from a convex object) it shrinks to the point behind both spheres, on the
+        // surface the ray left, even behind the ray's origin: d = 0, a shadow of 0 (issue 16, H13).
+        float y = plainStep ? min(h * h / (2.0 * prevH), prevH) : 0.0;
         float d = sqrt(max(h * h - y * y, 0.0));
         res = min(res, k * d / max(t - y, 1e-6));
         float stepLen = clamp(h, RM_SHADOW_MIN_STEP, RM_SHADOW_MAX_STEP);
