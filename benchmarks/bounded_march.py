@@ -81,7 +81,7 @@ def time_configs(ctx: Any, path: Path, size: tuple[int, int], at: float, frames:
     host: dict[str, list[float]] = {c: [] for c in CONFIGS}
     for r in range(rounds):
         for config in CONFIGS:
-            result = bench(ctx, project, size=size, frames=frames, warmup=1 if r == 0 else 0, time=at,
+            result = bench(ctx, project, size=size, frames=frames, warmup=1, time=at,
                            options=BuildOptions().with_defines(defines_for(config)))
             gpu[config].append(result.gpu_ms.median)
             host[config].append(result.host_ms.median)

@@ -28,6 +28,7 @@ time goes (see ABLATIONS below).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -129,7 +130,10 @@ def bench_scene(ctx, name: str, scene, args, glsl_version: str, run_tag: str) ->
     size = args.size
     uniforms = generic_uniforms(scene)     # ValueError for a scene outside the generic shader
     tag = f"\n// {run_tag} {name} {size[0]}x{size[1]}\n"   # a new text per program: no in-memory cache hit
-    texts = {"compiled": compile_scene(scene), "generic": generic_shader(scene.defines)}
+    # The compiled scene without bounds, as the generic shader marches: this measures specialisation alone
+    # (benchmarks/bounded_march.py measures the bounds).
+    unbounded = dataclasses.replace(scene, march=dataclasses.replace(scene.march, bounds=False))
+    texts = {"compiled": compile_scene(unbounded), "generic": generic_shader(scene.defines)}
     if args.ablate:
         texts.update(ablation_texts(scene.defines))
     sides = {side: build(ctx, text + tag, f"{name} ({side})", glsl_version, size,

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 from collections.abc import Callable, Sequence
@@ -61,7 +62,11 @@ def render_ours(ctx: moderngl.Context, scene: Scene, size: int, time: float) -> 
     from shadertoy_local.scene.glsl import compile_scene
     from shadertoy_local.source.assembly import ShaderSource, bundled_shader_dir
 
-    source = ShaderSource(compile_scene(scene), f"{slug(scene.name)}.glsl", bundled_shader_dir())
+    # Without bounds: the template marches every ray whole, and where its grazing rays run out of steps below the
+    # horizon it shows the background. The bounded march hits the floor there in closed form, which is right but
+    # is not what a student's template is compared against.
+    unbounded = dataclasses.replace(scene, march=dataclasses.replace(scene.march, bounds=False))
+    source = ShaderSource(compile_scene(unbounded), f"{slug(scene.name)}.glsl", bundled_shader_dir())
     return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
 
 

@@ -240,7 +240,10 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
         }
         col = sceneColor(p) * light;
     }
-    else if (!h.hit && uOutline == 1 && h.closest < uOutlineWidth) col = uOutlineColor;
+    // the outline only where the ray sees the sky (glsl.py's rule: a ray headed into the floor that stopped short
+    // of it passed close to the floor, not to an object)
+    else if (!h.hit && uOutline == 1 && (uFloor == 0 || rd.y >= 0.0) && h.closest < uOutlineWidth)
+        col = uOutlineColor;
     fragColor = vec4(pow(max(col, vec3(0.0)), vec3(uGamma)), 1.0);
 }
 """
