@@ -4,8 +4,9 @@ measured side by side in one run:
 
 - classic: classic sphere tracing (shadertoy_local.measure.accuracy.CLASSIC: omega 1, hit at 1e-4 t, 128 steps,
   no refinement, a miss when the budget runs out), every ray marched whole (RM_BOUNDS 0);
-- unbounded: the compiled scene with the library's defaults and RM_BOUNDS 0 (the compiled scene before bounds);
-- bounded: the compiled scene as it now compiles (bounds, analytic floor, pruned map()).
+- unbounded: the compiled scene with RM_BOUNDS 0 (the compiled scene before bounds) and the library's march settings
+  (footprint hit test, over-relaxation, refinement, 256 steps: library_march() says why);
+- bounded: the same with RM_BOUNDS 1 (bounds, analytic floor, pruned map()), as scenes now compile.
 
 Per scene and configuration: map() evaluations per pixel over the whole shading (march, normal, shadow, AO; the
 probe of shadertoy_local.measure.probe), the frame time (GPU ms by timer query and host ms around draw + finish;
@@ -48,10 +49,27 @@ def scene_paths(names: list[str] | None) -> list[Path]:
     return course + sorted((ROOT / "benchmarks" / "scenes").glob("*.toml"))
 
 
+def library_march() -> dict[str, str]:
+    """The library's own march settings (raymarch/config.glsl, march.glsl), for the unbounded and bounded
+    configurations: a course scene's loose absolute threshold (0.01, with no refinement and 100 steps) would
+    otherwise decide its error, not the march, and make "equal error" against classic unreachable for both."""
+    import re
+
+    from shadertoy_local.scene.catalog import march_defaults, shaders_dir
+
+    out = march_defaults(("RM_MAX_STEPS", "RM_EPS_PIXELS", "RM_EPS_MIN", "RM_OMEGA", "RM_BUDGET_POLICY"))
+    march = (shaders_dir() / "raymarch" / "march.glsl").read_text(encoding="utf-8")
+    refine = re.search(r"^#define RM_REFINE (\S+)\s*$", march, re.M)
+    assert refine, "raymarch/march.glsl has no RM_REFINE default"
+    out["RM_REFINE"] = refine.group(1)
+    return out
+
+
 def defines_for(config: str) -> dict[str, str]:
     from shadertoy_local.measure.accuracy import CLASSIC
 
-    table = {"classic": {**CLASSIC, "RM_BOUNDS": "0"}, "unbounded": {"RM_BOUNDS": "0"}, "bounded": {"RM_BOUNDS": "1"}}
+    table = {"classic": {**CLASSIC, "RM_BOUNDS": "0"}, "unbounded": {**library_march(), "RM_BOUNDS": "0"},
+             "bounded": {**library_march(), "RM_BOUNDS": "1"}}
     return table[config]
 
 
@@ -71,7 +89,8 @@ def empty_scene_cost(path: Path, size: tuple[int, int], state: Any, ctx: Any) ->
             for config in ("classic", "bounded")}
 
 
-def time_configs(ctx: Any, path: Path, size: tuple[int, int], at: float, frames: int, rounds: int) -> dict[str, Any]:
+def time_configs(ctx: Any, path: Path, size: tuple[int, int], at: float, frames: int, rounds: int
+                 ) -> dict[str, Any]:
     """Median GPU and host ms per configuration, the configurations alternating round by round."""
     from shadertoy_local.gl.build import BuildOptions, load
     from shadertoy_local.measure.bench import bench
@@ -79,7 +98,7 @@ def time_configs(ctx: Any, path: Path, size: tuple[int, int], at: float, frames:
     project = load(str(path))
     gpu: dict[str, list[float]] = {c: [] for c in CONFIGS}
     host: dict[str, list[float]] = {c: [] for c in CONFIGS}
-    for r in range(rounds):
+    for _ in range(rounds):
         for config in CONFIGS:
             result = bench(ctx, project, size=size, frames=frames, warmup=1, time=at,
                            options=BuildOptions().with_defines(defines_for(config)))
@@ -90,26 +109,38 @@ def time_configs(ctx: Any, path: Path, size: tuple[int, int], at: float, frames:
 
 def bench_scene(ctx: Any, path: Path, args: argparse.Namespace) -> dict[str, Any]:
     from shadertoy_local.frame import FrameState
+    from shadertoy_local.gl.build import BuildOptions
     from shadertoy_local.measure.accuracy import QualityTarget, error_score, measure, reference_for
     from shadertoy_local.measure.probe import probe_march
+    from shadertoy_local.output.headless import render
 
     state = FrameState(size=args.size, time=args.time)
-    ref = reference_for(str(path), args.size, state, ctx)
+    if args.timing_only:
+        return cost_only(ctx, path, state, args)
+    ref = reference_for(str(path), args.size, state, ctx, samples=args.samples)
     where = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
     row: dict[str, Any] = {"scene": path.stem, "file": str(where), "reference": ref.kind}
     probes = {}
     for config in CONFIGS:
-        probe = probe_march(str(path), args.size, defines=defines_for(config), state=state, ctx=ctx)
+        probe = probe_march(str(path), args.size, defines=defines_for(config), state=state, ctx=ctx,
+                            samples=args.samples)
         probes[config] = probe
         values = measure(probe, ref)
         values["error_score"] = error_score(values, QualityTarget())
         row[config] = {k: (round(v, 4) if isinstance(v, float) and math.isfinite(v) else v) for k, v in values.items()}
-    timing = time_configs(ctx, path, args.size, args.time, args.frames, args.rounds)
+    timing = time_configs(ctx, path, args.timing_size or args.size, args.time, args.frames, args.rounds)
     for config in CONFIGS:
         row[config].update(timing[config])
-    unbounded, bounded = probes["unbounded"], probes["bounded"]
-    right = (unbounded.hit == ref.hit) & ~unbounded.exhausted
-    diff = np.abs(to_8bit(bounded.color) - to_8bit(unbounded.color)).max(axis=-1)
+    # The images as rendered (one sample per pixel), judged where the unbounded march is right: its hit agrees
+    # with the twin's and, on a hit, within half a footprint of its depth.
+    unbounded = probes["unbounded"]
+    footprint = np.where(ref.hit, ref.t, 1.0) * ref.pixel_angle
+    with np.errstate(invalid="ignore"):
+        depth_ok = ~ref.hit | (np.abs(np.nan_to_num(unbounded.t) - np.where(ref.hit, ref.t, 0.0)) < 0.5 * footprint)
+    right = (unbounded.hit == ref.hit) & depth_ok & ~unbounded.exhausted
+    images = {c: render(str(path), state, target="rgba32f", ctx=ctx,
+                        options=BuildOptions().with_defines(defines_for(c)))[..., :3] for c in ("unbounded", "bounded")}
+    diff = np.abs(to_8bit(images["bounded"]) - to_8bit(images["unbounded"])).max(axis=-1)
     row["agreement"] = {"pixels_judged_pct": round(100.0 * float(right.mean()), 3),
                         "max_8bit_diff": int(diff[right].max()) if right.any() else 0,
                         "over_1_pct": round(100.0 * float((diff[right] > 1).mean()), 4) if right.any() else 0.0,
@@ -124,6 +155,28 @@ def bench_scene(ctx: Any, path: Path, args: argparse.Namespace) -> dict[str, Any
     return row
 
 
+def cost_only(ctx: Any, path: Path, state: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """--timing-only: map() evaluations and frame times, no reference and no errors (a GPU run; the errors are the
+    CPU run's, from the same shaders)."""
+    from shadertoy_local.measure.probe import probe_march
+
+    where = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
+    row: dict[str, Any] = {"scene": path.stem, "file": str(where)}
+    for config in CONFIGS:
+        probe = probe_march(str(path), args.size, defines=defines_for(config), state=state, ctx=ctx)
+        row[config] = {"evals_per_pixel": round(float(probe.evals.mean()), 4), "error_score": math.nan}
+    timing = time_configs(ctx, path, args.timing_size or args.size, args.time, args.frames, args.rounds)
+    for config in CONFIGS:
+        row[config].update(timing[config])
+    row["agreement"] = {"pixels_judged_pct": math.nan, "max_8bit_diff": -1, "over_1_pct": math.nan}
+    row["empty"] = empty_scene_cost(path, args.size, state, ctx)
+    c, b = row["classic"], row["bounded"]
+    row["evals_ratio"] = round(c["evals_per_pixel"] / max(b["evals_per_pixel"], 1e-9), 3)
+    row["host_ratio"] = round(c["host_ms"] / max(b["host_ms"], 1e-9), 3)
+    row["gpu_ratio"] = round(c["gpu_ms"] / max(b["gpu_ms"], 1e-9), 3)
+    return row
+
+
 def mean(values: list[float]) -> float:
     return round(statistics.fmean(values), 3) if values else math.nan
 
@@ -135,9 +188,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=parse_size, default=(320, 180))
     ap.add_argument("--time", type=float, default=1.0)
+    ap.add_argument("--timing-size", type=parse_size, default=None,
+                    help="WxH for the frame times (default: --size); errors are always measured at --size")
+    ap.add_argument("--samples", type=int, default=4, help="sub-samples per pixel side for the image error")
     ap.add_argument("--frames", type=int, default=3, help="timed frames per configuration per round")
     ap.add_argument("--rounds", type=int, default=3, help="rounds of alternating timing")
     ap.add_argument("--scenes", nargs="*", default=None, help="scene files (default: the course and benchmark scenes)")
+    ap.add_argument("--timing-only", action="store_true",
+                    help="evaluations and frame times only, no reference or errors (for a GPU run)")
     ap.add_argument("--json", type=Path, help="also write the results here")
     args = ap.parse_args()
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
@@ -162,7 +220,8 @@ def main() -> int:
               f"({time.perf_counter() - t0:.0f} s)", flush=True)
     course = [r for r in rows if r["file"].startswith("examples/course/") and r["scene"] != "original"]
     summary = {
-        "renderer": renderer, "size": list(args.size), "time": args.time, "frames": args.frames,
+        "renderer": renderer, "size": list(args.size), "timing_size": list(args.timing_size or args.size),
+        "samples": args.samples, "time": args.time, "frames": args.frames,
         "rounds": args.rounds, "seconds": round(time.perf_counter() - started),
         "course_scenes": len(course),
         "mean_evals_ratio_course": mean([r["evals_ratio"] for r in course]),
@@ -183,7 +242,9 @@ def main() -> int:
 
 def print_table(summary: dict[str, Any], on_cpu: bool) -> None:
     ms = "host_ms" if on_cpu else "gpu_ms"
-    print(f"\nrenderer: {summary['renderer']}; {summary['size'][0]}x{summary['size'][1]}, iTime {summary['time']:g}; "
+    print(f"\nrenderer: {summary['renderer']}; errors and evaluations at {summary['size'][0]}x{summary['size'][1]} "
+          f"({summary['samples']}x{summary['samples']} samples for the image error), frame times at "
+          f"{summary['timing_size'][0]}x{summary['timing_size'][1]}, iTime {summary['time']:g}; "
           f"{summary['rounds']} rounds x {summary['frames']} frames per configuration; {summary['seconds']} s")
     print("| scene | evals/px classic / unbounded / bounded (empty scene: classic, bounded) "
           f"| evals ratio classic/bounded | {'host' if on_cpu else 'GPU'} ms classic / unbounded / bounded | ms ratio "
@@ -208,6 +269,8 @@ def worst(values: dict[str, Any]) -> str:
     from shadertoy_local.measure.accuracy import QualityTarget
 
     t = QualityTarget()
+    if "holes_pct" not in values:
+        return "-"
     parts = {"holes": values["holes_pct"] / t.holes_pct, "false hits": values["false_hits_pct"] / t.false_hits_pct,
              "depth p99": values["depth_err_px_p99"] / t.depth_err_px_p99,
              "normal p95": values["normal_err_deg_p95"] / t.normal_err_deg_p95,
