@@ -502,8 +502,11 @@ def build_parser() -> argparse.ArgumentParser:
     acc.add_argument("--size", type=parse_size, default=(320, 180), metavar="WxH", help="default 320x180")
     acc.add_argument("--time", type=_finite_float, default=0.0, metavar="T", help="iTime (default 0)")
     acc.add_argument("--target", dest="quality", metavar="NAME=V,...",
-                     help="quality target, any of holes=0.01,false=0.01,depth=0.5,normal=1,psnr=40 (the defaults)")
+                     help="quality target, any of holes=0.01,false=0.01,depth=1,normal=1,psnr=40 (the defaults)")
     acc.add_argument("--frames", type=_bench_count, default=5, metavar="N", help="timed frames per configuration")
+    acc.add_argument("--samples", type=_bench_count, default=4, metavar="S",
+                     help="colour sub-samples per pixel along each axis, for PSNR: S x S renders at the same size, "
+                          "their mean compared (default 4; 1: the pixel centres only)")
     acc.add_argument("--no-baseline", action="store_true", help="leave out the classic baseline")
     acc.add_argument("-o", "--output", metavar="DIR", help="folder for report.md, results.csv/json, pareto.png")
     _force_option(acc, "an existing report.md, results.csv, results.json or pareto.png")
@@ -839,7 +842,8 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 
     report = run_accuracy(target, configs=configs, size=args.size, time=args.time, quality=quality,
                           timing_frames=args.frames, include_baseline=not args.no_baseline,
-                          progress=None if not sys.stderr.isatty() else progress, options=options)
+                          progress=None if not sys.stderr.isatty() else progress, options=options,
+                          samples=args.samples)
     print(f"{report.target_path}: reference {report.reference}, {report.renderer}, "
           f"{report.size[0]}x{report.size[1]}, iTime {report.time:g}")
     print(table(report))

@@ -67,7 +67,7 @@ def test_bounded_draws_what_the_unbounded_march_draws_where_that_is_right(sessio
     # hit moved by a rounding error changes the normal; 0.3 % allows that and nothing systematic.
     assert off.mean() < 0.003, (f"{name}: {int(off.sum())} pixels where the unbounded march is right differ by more "
                                 f"than 1/255 (largest {int(diff[right].max())}), e.g. at "
-                                f"{list(zip(*np.nonzero(off)[::-1]))[:5]}")
+                                f"{list(zip(*np.nonzero(off)[::-1], strict=True))[:5]}")
     assert (bounded.hit != unbounded.hit)[right].mean() < 0.002
     assert bounded.evals.mean() < unbounded.evals.mean(), f"{name}: no fewer map() calls with bounds"
 
@@ -179,4 +179,4 @@ def test_h14_outline_draws_no_dashes_along_the_horizon(session_ctx, bounds):
     assert outline.sum() > 20, "the outline is gone"
     stray = outline & ~near
     assert stray.sum() == 0, f"{int(stray.sum())} outline pixels away from every object, e.g. at " \
-                             f"{list(zip(*np.nonzero(stray)[::-1]))[:5]}"
+                             f"{list(zip(*np.nonzero(stray)[::-1], strict=True))[:5]}"

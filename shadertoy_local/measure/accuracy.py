@@ -2,8 +2,10 @@
 cost and its error against a reference, and mark the Pareto front (raymarching.md sections 3 to 5).
 
 - Reference: a scene file has a true one (its float64 twin traced by sdf.trace.reference_march from the scene's
-  camera); a shader that marches with raymarch.glsl is measured against itself at extreme settings (4000 steps,
-  a hit threshold of 0.01 pixel, no over-relaxation, step scale 0.5, 8 refinement steps): a "self-reference".
+  camera, through the same pixel points as the scene's GLSL camera, its pixel_offset included); a shader that
+  marches with raymarch.glsl is measured against itself at extreme settings (4000 steps, a hit threshold of 0.01
+  pixel with the library's 1e-6 floor, no over-relaxation, step scale 0.5, 8 refinement steps): a
+  "self-reference".
   The reference colour (for PSNR) is always that extreme render.
 - Per configuration: probe.probe_march's per-pixel outputs give the error metrics (metrics.py) and the cost in
   map() evaluations and iterations; bench.py's timer queries give GPU ms (host ms too, the figure to read on a
@@ -11,6 +13,28 @@ cost and its error against a reference, and mark the Pareto front (raymarching.m
 - error score: the largest of each metric divided by its quality target (PSNR as 10^((target - psnr) / 20)); a
   configuration meets the target when the score is at most 1 and nothing is non-finite. The Pareto front is over
   (map() evaluations per pixel, error score).
+
+What each error measures, and what it leaves out (the aim: a score that tells a good march from a bad one, not
+one that says which surface an edge pixel's single ray happened to land on):
+- PSNR (psnr_db) and color_max_err compare colours that are each the mean of S x S sub-pixel renders (`samples`,
+  default 4), the configuration's and the reference's alike, at the configuration's own size (probe.py says how):
+  an edge pixel's colour is then its area coverage, which a threshold change moves by the fraction of the pixel
+  it really moves, instead of flipping the whole pixel. `samples=1` gives the pixel-centre colours.
+- Hit/miss, depth and normals are measured at the pixel centres (one ray each, as the march runs).
+- holes_pct: pixels the reference hits and the test misses, except "edge holes" (edge_holes, counted): the pixel
+  lies on the reference's silhouette (an 8-neighbour misses in the reference, so the edge passes within about
+  one pixel of its centre) and the test's ray came within one footprint of the surface (probe closest <= t_ref *
+  pixel angle). At one sample such a pixel is partly covered whatever it answers; its coverage is judged by the
+  supersampled PSNR. holes_any_pct counts every hole (the measure before these rules).
+- false_hits_pct: pixels the test hits and the reference misses by more than one footprint (the reference ray's
+  closest approach against the footprint at the test's t): the same rule from the other side. false_hits_any_pct
+  counts every false hit.
+- depth_err_px_* and normal_err_deg_p95: over pixels both hit whose reference depth is continuous
+  (metrics.continuous_depth: every neighbour hits and no line of three pixels through it has a step). A pixel
+  beside a silhouette, whose ray lands on the far surface while the reference's lands on the near one (or the
+  other way round), is a correct answer at one sample and an error of many pixels of depth and up to 90 degrees
+  of normal; those pixels are left out and counted (depth_excluded, normal_excluded). The *_all columns keep
+  every pixel both hit (the measure before these rules).
 """
 
 from __future__ import annotations
@@ -28,14 +52,17 @@ from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
+from shadertoy_local import validate
 from shadertoy_local.errors import ProjectError
 from shadertoy_local.frame import FrameState
 from shadertoy_local.measure.metrics import (
+    continuous_depth,
     depth_error_px,
     false_hits_pct,
     holes_pct,
     normal_error_deg,
     percentile,
+    silhouette,
     warp_cost,
 )
 from shadertoy_local.measure.probe import MarchProbe, probe_march
@@ -59,25 +86,44 @@ NAMED_VALUES = {
 INTEGER_KEYS = {"RM_MAX_STEPS": 1, "RM_REFINE": 0, "RM_SHADOW_STEPS": 1}  # and their smallest values
 DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
 # The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
-# the budget runs out, no refinement.
-CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "1.0", "RM_PIXEL_ANGLE": "1e-4", "RM_MAX_STEPS": "128",
+# the budget runs out, no refinement. The hit test is 1e-4 / RM_PIXEL_ANGLE footprints (= 1e-4 * t), so the pixel
+# angle itself stays the camera's: shading that filters by the footprint (a floor grid's line width, the shadow
+# bias) is the same in every configuration, and only the march differs. RM_EPS_MIN is the library's floor in both
+# (a course scene's own absolute epsilon, 0.01, would otherwise be the threshold: 0.15 pixel at t = 6).
+CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "(1e-4 / RM_PIXEL_ANGLE)", "RM_EPS_MIN": "1e-6", "RM_MAX_STEPS": "128",
            "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0"}
-EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_OMEGA": "1.0", "RM_STEP_SCALE": "0.5",
-           "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
+EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_EPS_MIN": "1e-6", "RM_OMEGA": "1.0",
+           "RM_STEP_SCALE": "0.5", "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
+DEFAULT_SAMPLES = 4  # colour sub-samples per pixel along each axis (4 x 4)
 OUTPUT_FILES = ("report.md", "results.csv", "results.json", "pareto.png")  # what write_outputs writes
 
 
 @dataclass(frozen=True)
 class QualityTarget:
+    """What a configuration must meet, each measure as the module doc defines it (edge rules, 4 x 4 colour).
+
+    The defaults come from a sweep of 8 scenes at 160x90 on llvmpipe (the classic baseline, the library's
+    defaults, hit thresholds of 0.05 to 4 pixels, omega 1.5, 16 and 8 steps; against the float64 twins, the
+    gallery against itself):
+    - holes and false hits: at most one pixel in 10^4. Runs out of steps show here first (0.08-78 % holes).
+    - depth p99: 1 pixel, not raymarching.md's 0.5. Without refinement a hit eps footprints off a surface seen
+      at a grazing angle a lies about eps / sin(a) footprints off along the ray: course Main's own no-refine
+      march at 0.1 pixel has 0.77 pixel at p99 with PSNR 41 dB and nothing else wrong. The configurations that
+      broke without a hole (16 steps on thin plates) had 1.8 pixels.
+    - normal p95: 1 degree.
+    - PSNR: 40 dB on the supersampled colour: silhouettes may move by about 0.1-0.15 pixel on edge-dense images
+      at that size (a 0.25 pixel threshold gave 34-39 dB on four of the scenes; 0.05 pixel 46 dB or more on seven).
+    """
+
     holes_pct: float = 0.01
     false_hits_pct: float = 0.01
-    depth_err_px_p99: float = 0.5
+    depth_err_px_p99: float = 1.0
     normal_err_deg_p95: float = 1.0
     psnr_db: float = 40.0
 
     @classmethod
     def parse(cls, text: str | None) -> QualityTarget:
-        """'holes=0.01,depth=0.5,normal=1,psnr=40,false=0.01' (any subset)."""
+        """'holes=0.01,depth=1,normal=1,psnr=40,false=0.01' (any subset)."""
         names = {"holes": "holes_pct", "false": "false_hits_pct", "depth": "depth_err_px_p99",
                  "normal": "normal_err_deg_p95", "psnr": "psnr_db"}
         values: dict[str, float] = {}
@@ -152,8 +198,9 @@ class Reference:
     t: np.ndarray            # inf where there is no hit
     normal: np.ndarray
     closest: np.ndarray      # how near each missing ray passes a surface
-    color: np.ndarray
+    color: np.ndarray        # the extreme render's colour, supersampled as the configurations' are
     pixel_angle: float
+    samples: int = 1         # sub-samples per pixel along each axis of `color`
 
 
 def _is_scene(target: str) -> bool:
@@ -192,20 +239,25 @@ def check_output_dir(out_dir: str | os.PathLike[str]) -> Path:
 
 
 def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: moderngl.Context,
-                  options: BuildOptions | None = None) -> Reference:
-    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx, options=options)
+                  options: BuildOptions | None = None, samples: int = 1) -> Reference:
+    extreme = probe_march(target, size, defines=EXTREME, state=state, ctx=ctx, options=options, samples=samples)
     if not _is_scene(target):
         angle = _pixel_angle(target, size, ctx, state, options)
         return Reference("self-reference", extreme.hit, np.where(extreme.hit, extreme.t, np.inf).astype(float),
-                         extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle)
+                         extreme.normal.astype(float), extreme.closest.astype(float), extreme.color, angle, samples)
     from shadertoy_local.scene import load_scene, scene_distance
-    from shadertoy_local.sdf.camera import pixel_rays
+    from shadertoy_local.sdf.camera import rayDirection, setCamera
     from shadertoy_local.sdf.trace import gradient, reference_march
 
     scene = load_scene(target)
     w, h = size
-    ro, rd = pixel_rays(size, scene.camera.position, scene.camera.target, scene.camera.focal_length,
-                        math.radians(scene.camera.roll))
+    # The rays of the scene's GLSL camera: through each pixel centre plus the camera's pixel_offset (a course
+    # scene's rays go through id.xy, half a pixel off the centre), row 0 on top.
+    xs, ys = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
+    frag = np.stack([xs, ys], axis=-1).reshape(-1, 2) + np.asarray(scene.camera.pixel_offset, dtype=float)
+    camera = setCamera(scene.camera.position, scene.camera.target, math.radians(scene.camera.roll))
+    rd = rayDirection(camera, frag, (w, h), scene.camera.focal_length)
+    ro = np.broadcast_to(np.asarray(scene.camera.position, dtype=np.float64), rd.shape).copy()
     f = scene_distance(scene)
 
     def at_time(p: np.ndarray) -> np.ndarray:
@@ -218,7 +270,7 @@ def reference_for(target: str, size: tuple[int, int], state: FrameState, ctx: mo
     n = g / np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-30)
     shape2 = (h, w)
     return Reference("float64 twin", ref.hit.reshape(shape2), ref.t.reshape(shape2), n.reshape(h, w, 3),
-                     ref.closest.reshape(shape2), extreme.color, 2.0 / (scene.camera.focal_length * h))
+                     ref.closest.reshape(shape2), extreme.color, 2.0 / (scene.camera.focal_length * h), samples)
 
 
 def _pixel_angle(target: str, size: tuple[int, int], ctx: moderngl.Context, state: FrameState,
@@ -247,15 +299,23 @@ class Row:
 
 
 def measure(probe: MarchProbe, ref: Reference) -> dict[str, Any]:
+    """Cost and error of one configuration's probe against the reference (the rules are in the module doc)."""
     hit = probe.hit
     t = np.where(hit, probe.t, np.inf).astype(float)
     footprint_ref = np.where(ref.hit, ref.t, 1.0) * ref.pixel_angle
     footprint_test = np.where(hit, t, 1.0) * ref.pixel_angle
     both = hit & ref.hit
-    depth = depth_error_px(t, ref.t, footprint_ref, both)
+    judged = both & continuous_depth(ref.t, ref.hit, footprint_ref)
+    depth_all = depth_error_px(t, ref.t, footprint_ref, both)
+    depth = depth_error_px(t, ref.t, footprint_ref, judged)
     # Pixels where either side computed no normal (a shader that never calls rmNormal) are not judged.
     has_normals = (np.linalg.norm(probe.normal, axis=-1) > 0.5) & (np.linalg.norm(ref.normal, axis=-1) > 0.5)
-    normals = normal_error_deg(probe.normal.astype(float), ref.normal, both & has_normals)
+    normal = probe.normal.astype(float)
+    normals_all = normal_error_deg(normal, ref.normal, both & has_normals)
+    normals = normal_error_deg(normal, ref.normal, judged & has_normals)
+    # A miss on the reference's silhouette by a ray that came within a footprint of the surface: an edge decision.
+    with np.errstate(invalid="ignore"):
+        edge_holes = ref.hit & ~hit & silhouette(ref.hit) & (probe.closest <= footprint_ref)
     colour = np.clip(np.nan_to_num(probe.color, nan=0.0), 0.0, 1.0)
     ref_colour = np.clip(ref.color, 0.0, 1.0)
     mse = float(np.mean((colour - ref_colour) ** 2))
@@ -264,13 +324,21 @@ def measure(probe: MarchProbe, ref: Reference) -> dict[str, Any]:
         "iterations_mean": float(probe.steps.mean()),
         "iterations_p95": percentile(probe.steps.astype(float), 95),
         "warp_cost": warp_cost(probe.steps),
-        "holes_pct": holes_pct(hit, ref.hit),
+        "holes_pct": holes_pct(hit, ref.hit, edge_holes),
+        "holes_any_pct": holes_pct(hit, ref.hit),
+        "edge_holes": int(np.count_nonzero(edge_holes)),
         "false_hits_pct": false_hits_pct(hit, ref.hit, ref.closest, footprint_test),
         "false_hits_any_pct": false_hits_pct(hit, ref.hit),
         "depth_err_px_p99": percentile(depth, 99),
         "depth_err_px_mean": float(depth.mean()) if depth.size else 0.0,
+        "depth_err_px_p99_all": percentile(depth_all, 99),
+        "depth_excluded": int(np.count_nonzero(both & ~judged)),
         "normal_err_deg_p95": percentile(normals, 95),
+        "normal_err_deg_p95_all": percentile(normals_all, 95),
+        "normal_excluded": int(np.count_nonzero(both & has_normals & ~judged)),
         "psnr_db": 99.0 if mse == 0.0 else min(99.0, 10.0 * math.log10(1.0 / mse)),
+        "color_max_err": float(np.max(np.abs(colour - ref_colour))) if colour.size else 0.0,
+        "samples": probe.samples,
         "nonfinite": probe.nonfinite(),
         "exhausted_pct": 100.0 * float(probe.exhausted.mean()),
     }
@@ -304,6 +372,7 @@ class AccuracyReport:
     time: float
     quality: QualityTarget
     rows: list[Row]
+    samples: int = 1  # colour sub-samples per pixel along each axis
 
     def cheapest_meeting(self) -> Row | None:
         ok = [r for r in self.rows if r.values["meets_target"]]
@@ -312,7 +381,8 @@ class AccuracyReport:
     def to_json(self) -> dict[str, Any]:
         best = self.cheapest_meeting()
         return {"target": self.target_path, "reference": self.reference, "renderer": self.renderer,
-                "size": list(self.size), "time": self.time, "quality_target": self.quality.__dict__,
+                "size": list(self.size), "time": self.time, "samples": self.samples,
+                "quality_target": self.quality.__dict__,
                 "cheapest_meeting_target": best.config if best else None,
                 "rows": [{"config": r.config, "defines": r.defines, "baseline": r.baseline, **r.values}
                          for r in self.rows]}
@@ -320,15 +390,25 @@ class AccuracyReport:
 
 COLUMNS = ("config", "evals_per_pixel", "iterations_mean", "iterations_p95", "warp_cost", "gpu_ms", "host_ms",
            "holes_pct", "false_hits_pct", "depth_err_px_p99", "normal_err_deg_p95", "psnr_db", "nonfinite",
-           "exhausted_pct", "error_score", "pareto", "meets_target")
+           "exhausted_pct", "error_score", "pareto", "meets_target",
+           # added with the edge rules (see the module doc); the columns above keep their places
+           "samples", "holes_any_pct", "edge_holes", "false_hits_any_pct", "depth_err_px_p99_all", "depth_excluded",
+           "normal_err_deg_p95_all", "normal_excluded", "color_max_err")
 
 
 def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, str]] | None = None,
                  size: tuple[int, int] = (320, 180), time: float = 0.0, quality: QualityTarget | None = None,
                  timing_frames: int = 5, ctx: moderngl.Context | None = None, include_baseline: bool = True,
-                 progress: Any = None, options: BuildOptions | None = None) -> AccuracyReport:
+                 progress: Any = None, options: BuildOptions | None = None,
+                 samples: int = DEFAULT_SAMPLES) -> AccuracyReport:
     """Sweep `configs` over `target` (see the module docstring); `options` (include dirs, defines under the
-    sweep's, GLSL version, time wrap) apply to every render and timing."""
+    sweep's, GLSL version, time wrap) apply to every render and timing; the colours of the reference and of
+    every configuration are the mean of `samples` x `samples` sub-pixel renders.
+
+    Example:
+        >>> report = run_accuracy("scene.toml", configs=parse_sweep(["eps=0.1,0.5"]), size=(160, 90))  # doctest: +SKIP
+        >>> report.cheapest_meeting().config  # doctest: +SKIP
+    """
     from shadertoy_local.gl.build import BuildOptions, load
     from shadertoy_local.gl.context import headless_context
     from shadertoy_local.measure.bench import bench
@@ -339,7 +419,8 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     state = FrameState(size=size, time=time)
     options = options or BuildOptions()
     check_marches(target, options)
-    ref = reference_for(target, size, state, gl, options)
+    samples = validate.whole("samples", samples, minimum=1, maximum=64)
+    ref = reference_for(target, size, state, gl, options, samples)
     configs = list(configs) if configs is not None else parse_sweep(DEFAULT_SWEEP)
     todo = [(config_label(c), c, False) for c in configs]
     if include_baseline:
@@ -349,7 +430,7 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     for i, (label, defines, is_baseline) in enumerate(todo):
         if progress:
             progress(i, len(todo), label)
-        probe = probe_march(target, size, defines=defines, state=state, ctx=gl, options=options)
+        probe = probe_march(target, size, defines=defines, state=state, ctx=gl, options=options, samples=samples)
         values = measure(probe, ref)
         timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time,
                        options=options.with_defines(defines))
@@ -364,7 +445,7 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     renderer = gl.info["GL_RENDERER"]
     if ctx is None:
         gl.release()
-    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows)
+    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows, samples)
 
 
 def _cell(v: Any) -> str:
@@ -376,10 +457,11 @@ def _cell(v: Any) -> str:
 
 
 def table(report: AccuracyReport) -> str:
-    cols = ("config", "evals_per_pixel", "gpu_ms", "host_ms", "holes_pct", "false_hits_pct", "depth_err_px_p99",
-            "normal_err_deg_p95", "psnr_db", "exhausted_pct", "error_score", "pareto", "meets_target")
-    heads = ("config", "evals/px", "GPU ms", "host ms", "holes %", "false %", "depth p99 px", "normal p95 deg",
-             "PSNR dB", "exhausted %", "error", "front", "meets")
+    cols = ("config", "evals_per_pixel", "gpu_ms", "host_ms", "holes_pct", "edge_holes", "false_hits_pct",
+            "depth_err_px_p99", "depth_excluded", "normal_err_deg_p95", "psnr_db", "exhausted_pct", "error_score",
+            "pareto", "meets_target")
+    heads = ("config", "evals/px", "GPU ms", "host ms", "holes %", "edge holes", "false %", "depth p99 px",
+             "depth excl.", "normal p95 deg", "PSNR dB", "exhausted %", "error", "front", "meets")
     cells = [[_cell(r.config)] + [_cell(r.values[c]) for c in cols[1:]] for r in report.rows]
     widths = [max(len(h), *(len(row[i]) for row in cells)) for i, h in enumerate(heads)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(heads, widths, strict=True))]
@@ -421,7 +503,8 @@ def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str], *, re
     os.close(fd)
     try:
         pareto_plot(points, tmp, title=f"{Path(report.target_path).name}: cost against error "
-                    f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.renderer})",
+                    f"({report.reference}, {report.size[0]}x{report.size[1]}, {report.samples}x{report.samples} "
+                    f"colour samples, {report.renderer})",
                     xlabel="map() evaluations per pixel", ylabel="error score (1 = quality target)")
         commit(tmp, out / "pareto.png", replace=replace)
     finally:
@@ -431,6 +514,10 @@ def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str], *, re
     lines = [f"# Accuracy: {report.target_path}", "",
              f"Reference: {report.reference}. Renderer: {report.renderer}. Size {report.size[0]}x{report.size[1]}, "
              f"iTime {report.time:g}.", "",
+             f"PSNR compares colours averaged over {report.samples}x{report.samples} sub-pixel samples; holes at the "
+             "reference's silhouette by rays that came within a footprint (edge holes), and depth and normals where "
+             "the reference's depth is not continuous (depth excl.), are counted but not scored: one ray per pixel "
+             "cannot decide those (see shadertoy_local/measure/accuracy.py).", "",
              "Quality target: " + ", ".join(f"{k} {v:g}" for k, v in report.quality.__dict__.items()) + ".", "",
              f"Cheapest configuration that meets it: **{best.config}** ({best.values['evals_per_pixel']:.1f} map() "
              f"evaluations per pixel)" if best else "No configuration meets the target.", ""]
