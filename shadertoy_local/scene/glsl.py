@@ -1,7 +1,8 @@
 """A Scene compiled to one Shadertoy image-pass shader that holds only what the scene uses.
 
 map() lists the scene's objects in file order, each a small function with its constants folded (positions,
-inverse rotation matrices, arguments); animated positions and rotations are computed once per pixel in animate().
+inverse rotation matrices, arguments); animated positions and rotations are computed once per pixel in animate(),
+called by map() and sceneColor() the first time a pixel needs them (a ray that crosses no bound never does).
 Only the library files the scene needs are included (one per primitive used), and disabled features (floor,
 shadows, AO, outline, repetition, lights) leave no code behind. The output is meant to be read and edited.
 """
@@ -303,10 +304,10 @@ def compile_scene(scene: Scene) -> str:
                  else "")
     map_fn = ["// The scene's distance: the objects combined in file order"
               + (", starting from the floor (so cuts carve it too)" if s.floor.enabled else "") + skip_note + ".",
-              "float map(vec3 p)", "{", f"    float d = {start};",
+              "float map(vec3 p)", "{", *(["    animate();"] if e.animate else []), f"    float d = {start};",
               *(e.combine(obj, i, guards[i]) for i, obj in enumerate(s.objects)), "    return d;", "}", ""]
     color_fn = ["// The colour at a surface point: the same combination, blending colours with the operators' weights.",
-                "vec3 sceneColor(vec3 p)", "{", f"    float d = {start};",
+                "vec3 sceneColor(vec3 p)", "{", *(["    animate();"] if e.animate else []), f"    float d = {start};",
                 f"    vec3 col = {vec(s.floor.color) if s.floor.enabled else vec((0.0, 0.0, 0.0))};"]
     if s.objects:
         color_fn.append("    vec2 b;")
@@ -426,7 +427,6 @@ def compile_scene(scene: Scene) -> str:
     main = [
         "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
         "{",
-        *(["    animate();"] if e.animate else []),
         f"    vec3 ro = {vec(s.camera.position)};",
         f"    mat3 ca = setCamera(ro, {vec(s.camera.target)}, {num(math.radians(s.camera.roll))});",
         f"    vec3 rd = rayDirection(ca, {pixel}, iResolution.xy, RM_FOCAL);",
@@ -458,6 +458,8 @@ def compile_scene(scene: Scene) -> str:
         *([f"#define SUN_POSITION {vec(s.sun.position)}"] if s.sun.position is not None else []),
         "",
     ]
-    animate_fn = (["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel.",
-                   *e.globals, "void animate()", "{", *e.animate, "}", ""] if e.animate else [])
+    animate_fn = (["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel, when",
+                   "// the pixel first evaluates an object (sky pixels of a bounded march never do: no trigonometry).",
+                   *e.globals, "bool gAnimated = false;", "void animate()", "{", "    if (gAnimated) return;",
+                   "    gAnimated = true;", *e.animate, "}", ""] if e.animate else [])
     return "\n".join([*header, *animate_fn, *objects, *bounded, *map_fn, *color_fn, *sky_fn, *main]) + "\n"
