@@ -1,19 +1,28 @@
 // gallery.glsl: every 3D primitive of sdf.glsl on an 8 x 5 grid on a tiled floor, one colour each (material ids,
 // RM_MATERIAL), lit by the sun (soft shadows) and the sky (AO); the camera orbits with iTime, or follows a mouse drag.
-// Cost: map() evaluates the floor and the objects of the 2 x 2 cells around p (4, not 36) plus a bound on the rest.
-// llvmpipe, 2 cores: `shadertoy-local render` at 320x180 takes 1.7-2.0 s (most of it compiling, 0.085 s the frame,
-// 0.035 s more than without the two fractals); a frame costs 0.31 s at 640x360, and 0.56 s at 320x180 with
-// -D GALLERY_ALL (every object at every step: 6.5x slower).
+// Cost: the floor is traced in closed form, rays are marched only inside one bound per row of cells (the library's
+// ray intervals: raymarch/intervals.glsl, docs/sdf.md "March only where something is"), and map() evaluates the floor
+// and the objects of the 2 x 2 cells around p (4, not 36) plus a bound on the rest. At 320x180 a pixel costs 9.4 map()
+// calls on average (32 with -D RM_BOUNDS=0, which marches every ray whole: 2.4x the frame time on llvmpipe), and
+// -D GALLERY_ALL (every object at every step) makes the same calls at 6x the frame time.
 // -D GALLERY_SOLO=k shows object k alone on a neutral backdrop (the thumbnails of docs/sdf.md).
 #define RM_MATERIAL
+// The bounds the rays are marched in (rmBoundInterval below): one per row of cells (ROWS), or the one object's.
+#ifdef GALLERY_SOLO
+#define RM_BOUND_COUNT 1
+#else
+#define RM_BOUND_COUNT 5
+#endif
 #include <sdf.glsl>
 #include <raymarch.glsl>
 #include <lighting.glsl>
+#include <lighting/shadow_intervals.glsl>
 #include <camera.glsl>
 
 // ---- the objects ---------------------------------------------------------------------------------------------
 // Object k stands on the floor (y = 0) at the centre of its cell, in the library's own orientation (y up), and
-// stays inside |x|, |z| <= OBJECT_HALF_WIDTH, y <= OBJECT_HEIGHT: map()'s bound on the other cells relies on it.
+// stays inside |x|, |z| <= OBJECT_HALF_WIDTH, y <= OBJECT_HEIGHT: map()'s bound on the other cells and the rows'
+// bounds rely on it.
 // Each case calls its primitive first; scripts/sdf_docs.py reads these lines to name the thumbnails.
 #define OBJECT_COUNT 36
 #define OBJECT_HALF_WIDTH 0.8
@@ -91,12 +100,7 @@ const int COLUMNS = 8;                         // along x
 const int ROWS = 5;                            // along z
 const float CELL = 2.0;                        // cell size; objects keep CELL/2 - OBJECT_HALF_WIDTH from its walls
 
-#ifdef GALLERY_SOLO
-const vec3 SCENE_HALF = vec3(OBJECT_HALF_WIDTH, 0.5 * OBJECT_HEIGHT, OBJECT_HALF_WIDTH);
-#else
-const vec3 SCENE_HALF = vec3(0.5 * float(COLUMNS) * CELL, 0.5 * OBJECT_HEIGHT, 0.5 * float(ROWS) * CELL);
-#endif
-const vec3 SCENE_CENTRE = vec3(0.0, 0.5 * OBJECT_HEIGHT - 0.05, 0.0);   // the box holds the objects and the floor
+const vec2 GRID_HALF = 0.5 * CELL * vec2(float(COLUMNS), float(ROWS));   // the tiled part of the floor, in x and z
 
 vec3 cellCentre(ivec2 cell)
 {
@@ -114,7 +118,8 @@ ivec2 blockBase(vec3 p)
 // A lower bound on the distance from p to the objects outside p's block. Such an object lies in a column (or
 // row) beyond the block's, so at least CELL - OBJECT_HALF_WIDTH farther along x (or z) than the block's centre
 // on that side, and below OBJECT_HEIGHT. It is never below CELL - OBJECT_HALF_WIDTH = 1.2 inside the grid, so the
-// soft shadows (k = 8), which read any small distance as a near occluder, see it only past 8 * 1.2 along a ray.
+// soft shadows (k = 8), which read any small distance as a near occluder, would see it only past 8 * 1.2 along a
+// ray, far beyond their SHADOW_TMAX.
 float outsideBlockBound(vec3 p, ivec2 base)
 {
     vec3 lo = cellCentre(base);
@@ -126,10 +131,57 @@ float outsideBlockBound(vec3 p, ivec2 base)
     return length(vec2(gap, max(p.y - OBJECT_HEIGHT, 0.0)));
 }
 
+// ---- the bounds: march only where something is ---------------------------------------------------------------
+// Bound i is the box around the prisms of row i's objects, from the floor up, and the sphere around that box; a ray
+// is marched only inside them, and one that crosses none costs no map() call. Measured at 320x180, map() calls a pixel:
+// 9.4 with a bound per row, 9.9 with one box around the grid, 9.2 per column (8 bounds), 9.3 per 2 x 2 block (12),
+// 9.1 per cell (40); the frame time on llvmpipe was the same within its noise but for the cells (10% longer: every
+// pass of the march looks at every bound), so the rows, the fewest bounds, won.
+
+// The box of row `row`'s objects (the last row is short: OBJECT_COUNT is not a multiple of COLUMNS).
+void rowBox(int row, out vec3 lo, out vec3 hi)
+{
+#ifdef GALLERY_SOLO
+    vec3 first = vec3(0.0);                    // the one object, at the origin
+    vec3 last = first;
+#else
+    vec3 first = cellCentre(ivec2(0, row));
+    vec3 last = cellCentre(ivec2(min(COLUMNS, OBJECT_COUNT - row * COLUMNS) - 1, row));
+#endif
+    lo = first - vec3(OBJECT_HALF_WIDTH, 0.0, OBJECT_HALF_WIDTH);
+    hi = last + vec3(OBJECT_HALF_WIDTH, OBJECT_HEIGHT, OBJECT_HALF_WIDTH);
+}
+
+// The sphere (centre, radius) around the box [lo, hi].
+vec4 sphereAround(vec3 lo, vec3 hi)
+{
+    return vec4(0.5 * (lo + hi), 0.5 * distance(lo, hi));
+}
+
+// The ray's interval through bound i, grown by pad and by the hit threshold there (raymarch/intervals.glsl).
+vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)
+{
+    vec3 lo, hi;
+    rowBox(i, lo, hi);
+    vec4 sphere = sphereAround(lo, hi);
+    return rmRayBound(ro, rd, sphere, lo, hi, pad + rmBoundPad(ro, sphere.xyz, sphere.w));
+}
+
+// Whether p is within `reach` of a bound.
+bool nearObjects(vec3 p, float reach)
+{
+    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {
+        vec3 lo, hi;
+        rowBox(i, lo, hi);
+        if (rmBoundDistance(p, sphereAround(lo, hi), lo, hi) < reach) return true;
+    }
+    return false;
+}
+
 // ---- the scene -----------------------------------------------------------------------------------------------
 // vec2(distance, material): material 0 is the floor, k + 1 is object k. The bound on the cells outside p's block
 // hardly ever decides a step: the march takes the same steps, and a pixel the same map() calls, as with
-// GALLERY_ALL (7.7 map() calls a pixel on average at 320x180, 86 at most); each call is just cheaper.
+// GALLERY_ALL (9.4 map() calls a pixel on average at 320x180, 102 at most); each call is just cheaper.
 vec2 map(vec3 p)
 {
     vec2 res = vec2(sdPlane(p, vec3(0.0, 1.0, 0.0), 0.0), 0.0);
@@ -180,38 +232,38 @@ vec3 floorColour(vec3 p, float t, vec3 rd)
     float seam = 0.5 * CELL - max(inCell.x, inCell.y);
     float width = max(rmFootprint(t) / max(-rd.y, 0.05), 0.02);
     float onSeam = 1.0 - smoothstep(0.0, width, seam - 0.02);
-    bool onGrid = all(lessThan(abs(p.xz), SCENE_HALF.xz));
+    bool onGrid = all(lessThan(abs(p.xz), GRID_HALF));
     vec3 tile = onGrid ? vec3(0.62, 0.60, 0.56) : vec3(0.50, 0.49, 0.47);
     return pow(mix(tile, vec3(0.35, 0.34, 0.33), onGrid ? onSeam : 0.0), vec3(2.2));
 #endif
 }
 
-// Soft shadow toward the sun, marched only where the ray crosses the objects' box.
+// The sun is 38 degrees up: past t = 3.3 a shadow ray from the floor is higher above OBJECT_HEIGHT, the top of every
+// object, than t / k, so the penumbra term k * d / t stays above 1 and darkens nothing (tmax 20 gave the same image,
+// within 1/255).
+const float SHADOW_K = 8.0;
+const float SHADOW_TMAX = 3.3;
+
+// Soft shadow toward the sun: a ray that passes no nearer than the penumbra's reach (tmax / k) to every bound is
+// lit without a map() call, and one that does stops after the last bound (lighting/shadow_intervals.glsl).
 float sunShadow(vec3 p, vec3 n)
 {
-    vec3 ro = p + 0.01 * n;
-    vec2 span = rmIntersectBox(ro - SCENE_CENTRE, SUN_DIR, SCENE_HALF);
-    if (span.y <= 0.0) return 1.0;
-    return rmSoftShadow(ro, SUN_DIR, max(span.x, 0.01), span.y, 8.0);
+    return rmSoftShadowBounded(p + 0.01 * n, SUN_DIR, 0.01, SHADOW_TMAX, SHADOW_K, SHADOW_TMAX / SHADOW_K);
 }
 
 vec3 render(vec3 ro, vec3 rd)
 {
-    // march inside the objects' box only, and no farther than the floor; the floor outside is traced exactly
+    // march inside the bounds only, and no farther than the floor; the floor is traced exactly, and also takes the
+    // rays that end above it without a hit (past every bound, or out of steps)
     float tFloor = rmIntersectPlane(ro, rd, vec3(0.0, 1.0, 0.0), 0.0);
-    vec2 span = rmIntersectBox(ro - SCENE_CENTRE, rd, SCENE_HALF);
-    float t = -1.0;
-    int material = 0;
-    if (span.y > 0.0) {
-        float tEnd = tFloor > 0.0 ? min(span.y, tFloor + 0.01) : span.y;
-        RMHit h = rmMarchRange(ro, rd, max(span.x, 0.0), tEnd);
-        if (h.hit) {
-            t = h.t;
-            material = int(h.material + 0.5);
-        }
+    RMHit h = rmMarchBounded(ro, rd, 0.0, tFloor > 0.0 ? tFloor : RM_TMAX, 0.0);
+    if (!h.hit && tFloor > 0.0) {
+        h = RMHit(true, tFloor, h.steps, 0.0, false, false, 0.0, h.closest);   // material 0: the floor
+        rmReplacePrimary(h);                                                   // what the debug views show
     }
-    if (t < 0.0 && tFloor > 0.0) t = tFloor;
-    if (t < 0.0) return background(rd);
+    if (!h.hit) return background(rd);
+    float t = h.t;
+    int material = int(h.material + 0.5);
 
     vec3 p = ro + rd * t;
     vec3 n = material == 0 ? vec3(0.0, 1.0, 0.0) : rmNormal(p, t);
@@ -219,8 +271,8 @@ vec3 render(vec3 ro, vec3 rd)
 
     float diffuse = rmLambert(n, SUN_DIR);
     float shadow = diffuse > 0.0 ? sunShadow(p, n) : 0.0;
-    bool nearObjects = all(lessThan(abs(p - SCENE_CENTRE), SCENE_HALF + 0.3));
-    float ao = nearObjects ? rmAO(p, n) : 1.0;
+    // AO taps reach RM_AO_START + RM_AO_SPAN along n: farther than twice that from every bound they see the floor alone
+    float ao = nearObjects(p, 2.0 * (RM_AO_START + RM_AO_SPAN)) ? rmAO(p, n) : 1.0;
     float fresnel = rmSchlick(0.04, max(dot(n, -rd), 0.0));
     float specular = material == 0 ? 0.0 : rmBlinnPhong(n, SUN_DIR, -rd, 48.0) * fresnel;
 

@@ -1,7 +1,7 @@
 """Render the distance library's thumbnails and write docs/sdf.md, all parsed from the GLSL under
 shadertoy_local/shaders/.
 
-    .venv/bin/python scripts/sdf_docs.py              # thumbnails, gallery image, example image and the page
+    .venv/bin/python scripts/sdf_docs.py              # thumbnails, gallery and example images, map() counts, the page
     .venv/bin/python scripts/sdf_docs.py --no-render  # the page only (keeps the images there are)
 
 Signatures and labels (exact / bound / unsigned / not Lipschitz) come from shadertoy_local/shaders/sdf/*.glsl and
@@ -10,7 +10,8 @@ comments, each thumbnail is `examples/gallery.glsl -D GALLERY_SOLO=k` (the galle
 its `case k:` lines) rendered by the tool's headless renderer, and the RM_* settings with their defaults come from
 shadertoy_local/shaders/raymarch/ and shadertoy_local/shaders/lighting/. Rerun it after adding or changing a file:
 new files are picked up, and
-thumbnails that no longer belong to a function are removed.
+thumbnails that no longer belong to a function are removed. A full run also counts map() calls per pixel (the
+probe's evals) of the bounded example and of the gallery, with and without -D RM_BOUNDS=0, for the last section.
 """
 
 from __future__ import annotations
@@ -67,6 +68,69 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
     fragColor = vec4(rmGamma(col), 1.0);
 }
 """
+
+# "March only where something is" (raymarch/intervals.glsl): a floor in closed form and two objects, each marched
+# only inside its bound and skipped in map() away from it. Rendered into docs/img/bounds_example.png and measured
+# (map() calls per pixel, with and without -D RM_BOUNDS=0) by a full run; tests/test_gallery_docs.py renders the
+# page's copy both ways.
+BOUNDS_EXAMPLE = """\
+#define RM_BOUND_COUNT 2                   // before the library: how many bounds rmBoundInterval knows
+#include <sdf.glsl>
+#include <lighting.glsl>                   // includes raymarch.glsl
+#include <lighting/shadow_intervals.glsl>
+#include <camera.glsl>
+
+// Bound i: a sphere (centre, radius) and a box [lo, hi], each holding object i's whole surface.
+const vec4 SPHERE[2] = vec4[2](vec4(-1.1, 0.8, 0.0, 0.8), vec4(1.2, 0.25, 0.3, 1.05));
+const vec3 LO[2] = vec3[2](vec3(-1.9, 0.0, -0.8), vec3(0.15, 0.0, -0.75));
+const vec3 HI[2] = vec3[2](vec3(-0.3, 1.6, 0.8), vec3(2.25, 0.5, 1.35));
+
+float ball(vec3 p) { return sdSphere(p - vec3(-1.1, 0.8, 0.0), 0.8); }
+float ring(vec3 p) { return sdTorus(p - vec3(1.2, 0.25, 0.3), vec2(0.8, 0.25)); }
+
+// An object is evaluated only where its bound is nearer than the scene so far: outside its bound it is at least
+// as far away as the bound (an exact distance whose surface lies inside it is).
+float map(vec3 p)
+{
+    float d = p.y;                                                     // the floor
+    if (rmBoundDistance(p, SPHERE[0], LO[0], HI[0]) < max(d, 0.0)) d = min(d, ball(p));
+    if (rmBoundDistance(p, SPHERE[1], LO[1], HI[1]) < max(d, 0.0)) d = min(d, ring(p));
+    return d;
+}
+
+// The ray's interval through bound i, grown by pad and by the hit threshold there.
+vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)
+{
+    return rmRayBound(ro, rd, SPHERE[i], LO[i], HI[i], pad + rmBoundPad(ro, SPHERE[i].xyz, SPHERE[i].w));
+}
+
+void mainImage(out vec4 fragColor, in vec2 fragCoord)
+{
+    vec3 ro = vec3(2.0, 1.9, -4.2);
+    mat3 ca = setCamera(ro, vec3(0.0, 0.6, 0.0), 0.0);
+    vec2 uv = (2.0 * fragCoord - iResolution.xy) / iResolution.y;
+    vec3 rd = ca * normalize(vec3(uv, RM_FOCAL));
+    vec3 sun = normalize(vec3(-0.5, 0.7, -0.4));
+    vec3 col = rmSky(rd, sun);
+    // the objects marched inside their bounds, no farther than the floor; the floor in closed form
+    float tFloor = rmIntersectPlane(ro, rd, vec3(0.0, 1.0, 0.0), 0.0);
+    RMHit h = rmMarchBounded(ro, rd, 0.0, tFloor > 0.0 ? tFloor : RM_TMAX, 0.0);
+    if (!h.hit && tFloor > 0.0) {
+        h.hit = true;
+        h.t = tFloor;
+    }
+    if (h.hit) {
+        vec3 p = ro + rd * h.t;
+        vec3 n = rmNormal(p, h.t);
+        // pad = tmax / k, the penumbra's reach: a shadow ray that stays farther from every bound is not darkened
+        float shadow = rmSoftShadowBounded(p + 0.01 * n, sun, 0.01, 10.0, 8.0, 10.0 / 8.0);
+        vec3 light = vec3(1.6, 1.4, 1.2) * rmLambert(n, sun) * shadow + vec3(0.25, 0.3, 0.4) * rmAO(p, n);
+        col = vec3(0.45) * light;
+    }
+    fragColor = vec4(rmGamma(col), 1.0);
+}
+"""
+BOUNDS_HEADING = "## March only where something is"
 
 # ---- parsing the GLSL ----------------------------------------------------------------------------------------
 
@@ -249,6 +313,20 @@ class Renderer:
         out.parent.mkdir(parents=True, exist_ok=True)
         Image.fromarray(image[..., :3]).save(out, optimize=True)
         return seconds
+
+    def bound_costs(self, shaders: dict[str, str], size: tuple[int, int]) -> str:
+        """A sentence with each shader's map() calls per pixel (the probe's evals) with its bounds and with
+        -D RM_BOUNDS=0, at `size`, iTime 0."""
+        from shadertoy_local.measure.probe import probe_march
+
+        parts = []
+        for name, shader in shaders.items():
+            bounded, whole = (float(probe_march(shader, size, defines=d, ctx=self.ctx).evals.mean())
+                              for d in ({}, {"RM_BOUNDS": "0"}))
+            parts.append(f"{name} {bounded:.1f} with its bounds and {whole:.1f} with `-D RM_BOUNDS=0` "
+                         f"({whole / bounded:.1f}x)")
+        return (f"`map()` calls per pixel at {size[0]}x{size[1]}, iTime 0 (the probe's count over the whole "
+                f"shading: march, normal, shadow, AO; shadertoy_local/measure/probe.py): " + "; ".join(parts) + ".")
 
 
 @dataclass(frozen=True)
@@ -474,6 +552,87 @@ METHODS = """### Methods
   `--time-wrap` (H7)."""
 
 
+def bounds_section() -> list[str]:
+    """The guide to raymarch/intervals.glsl and lighting/shadow_intervals.glsl for hand-written shaders."""
+    intervals = "[raymarch/intervals.glsl](../shadertoy_local/shaders/raymarch/intervals.glsl)"
+    shadows = "[lighting/shadow_intervals.glsl](../shadertoy_local/shaders/lighting/shadow_intervals.glsl)"
+    return [
+        BOUNDS_HEADING,
+        "",
+        "Most rays of a frame cross empty space and end on the floor. Put a bound around each object (or group of",
+        f"objects), trace the floor in closed form, and {intervals} (included by `raymarch.glsl`) marches a ray only",
+        "inside the bounds it crosses, in order: a ray that crosses none costs no `map()` call. The shadows of",
+        f"{shadows} (include it yourself) do the same for the light's ray.",
+        "",
+        "**What you define.** A bound is a sphere `vec4(centre, radius)` and an axis-aligned box `[lo, hi]`; the ray's",
+        "interval through it is where it is inside both.",
+        "",
+        "- `#define RM_BOUND_COUNT n` before `#include <raymarch.glsl>` (or `lighting.glsl`): the number of bounds.",
+        "  Without it only `rmRayBound`, `rmBoundPad` and `rmBoundDistance` exist.",
+        "- After the include, `vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)`: the ray's interval through",
+        "  bound i, grown by `pad`; `vec2(1, -1)` where the ray misses it. Almost always",
+        "  `rmRayBound(ro, rd, sphere, lo, hi, pad + rmBoundPad(ro, sphere.xyz, sphere.w))`: `rmBoundPad` grows the",
+        "  bound by twice the hit threshold at its far side, so that a ray the march would count as a hit (within the",
+        "  threshold of a surface on the bound's edge) still enters it.",
+        "",
+        "**What you call.**",
+        "",
+        "- `RMHit rmMarchBounded(ro, rd, tmin, tmax, pad)`: `rmMarchRange` over the parts of `[tmin, tmax]` inside the",
+        "  bounds, in order, sharing one budget of `RM_MAX_STEPS`; a miss ends at `tmax`. Trace the floor with",
+        "  `rmIntersectPlane` and pass its `t` as `tmax`: a ray that ends without a hit is on the floor.",
+        "- `float rmSoftShadowBounded(ro, rd, tmin, tmax, k, pad)` and",
+        "  `float rmHardShadowBounded(ro, rd, tmin, tmax, pad)`: 1 (lit) for a ray that crosses no bound grown by",
+        "  `pad`; otherwise `rmSoftShadow` / `rmHardShadow` from `tmin` (not from the first bound: a soft shadow's",
+        "  penumbra depends on where its samples fall) to the last bound's exit, or `tmax`. A soft shadow needs",
+        "  `pad >= tmax / k`, the penumbra's reach: farther than that from every object, `k * d / t` stays above 1",
+        "  and darkens nothing. That is exact for `RM_SHADOW_CLASSIC`; the improved shadow (the default) estimates",
+        "  the closest approach between two samples and can read a distance as 1/√2 of it, so `1.42 * tmax / k` is",
+        "  the pad that guarantees it (the gallery's and the example's images were the same with either).",
+        "- `vec2 rmBoundsSpan(ro, rd, tmin, tmax, pad)`: the first entry and the last exit of the intervals that",
+        "  overlap `[tmin, tmax]`; `bool rmInBounds(ro, rd, t, pad)`: whether the point at `t` is in a bound (where",
+        "  a floor hit in closed form is also reached by the march); `vec2 rmNextInterval(ro, rd, t, pad)`: the next",
+        "  interval after `t`, for a march of your own.",
+        "- `float rmBoundDistance(p, sphere, lo, hi)`: a lower bound on the distance from `p` to the bound (<= 0",
+        "  inside), to skip an object in `map()`: `if (rmBoundDistance(p, s, lo, hi) < max(d, 0.0)) d = min(d,",
+        "  object(p));` where `d` is the scene so far (a union; inside the bound the object is always evaluated).",
+        "",
+        "**What a bound must guarantee.** The march sees only what is inside the bounds, so a bound must hold the",
+        "object's whole surface (at every time, if it moves): a surface that reaches out of it is cut there, and",
+        "what lies outside every bound is not drawn. Skipping the object in `map()` asks more: outside the bound the",
+        "object's distance must be at least the distance to the bound, so that `map()` returns what it would without",
+        "the test. An exact distance whose surface lies inside the bound gives that; a field that is only a lower",
+        "bound (the *bound* label above) may fall below it: where it is at least the true distance over some s > 1,",
+        "compare `rmBoundDistance(...) / s` (scene/bounds.py's slope), or grow the bound until it holds. A smooth",
+        "union `opSmoothUnion(d, object(p), k)` changes the field wherever the object is below `d + 4k`: test",
+        "`< max(d + 4.0 * k, 0.0)` and grow the march's bound by `4k` (shadertoy_local/scene/plan.py does both for",
+        "scene files).",
+        "",
+        "**A complete example**: the floor in closed form, a ball and a ring, each marched only inside its bound and",
+        "skipped in `map()` away from it:",
+        "",
+        "```glsl",
+        BOUNDS_EXAMPLE.rstrip(),
+        "```",
+        "",
+        "![The example above, rendered by the tool](img/bounds_example.png)",
+        "",
+        "**`-D RM_BOUNDS=0`** turns every interval (`rmRayBound`) into the whole ray: `rmMarchBounded` marches",
+        "`[tmin, tmax]` whole, `rmInBounds` is always true and the bounded shadows march from `tmin` to `tmax` like",
+        "`rmSoftShadow` and `rmHardShadow`. `rmBoundDistance` does not change: a `map()` that skips objects goes on",
+        "skipping them unless it tests `RM_BOUNDS` itself (the compiled scenes do). Render a scene both ways to see",
+        "that the bounds change its cost and not its picture: tests/test_gallery_docs.py does it for the gallery and",
+        f"for the example above, and [{TIMINGS_HEADING[3:]}](#{slug(TIMINGS_HEADING[3:])}) gives their `map()` calls",
+        "per pixel both ways.",
+        "",
+        "[examples/gallery.glsl](../examples/gallery.glsl) bounds each row of its grid this way. Scene files do all",
+        "of it for you: the `bounds` field of `[march]` (on by default; [docs/scenes.md, \"Bounded",
+        "march\"](scenes.md#bounded-march)) bounds every object, marches inside the bounds, traces the floor in",
+        "closed form and skips objects in `map()`; `shadertoy-local scene compile scene.toml` shows the GLSL it",
+        "writes.",
+        "",
+    ]
+
+
 def build_page(files: list[GlslFile], thumbs: dict[tuple[str, int], Thumbnail], timings: list[str]) -> str:
     prim, planar, other = sdf_sections(files, thumbs)
     gallery = parse_file(GALLERY)
@@ -509,6 +668,7 @@ def build_page(files: list[GlslFile], thumbs: dict[tuple[str, int], Thumbnail], 
         "is a `#define` with a default (tables below); override it in the shader or on the command line:",
         "`shadertoy-local render scene.glsl -o out.png -D RM_MAX_STEPS=64`, and look at what the marcher does",
         "with `-D RM_DEBUG=RM_VIEW_STEPS` (or `RM_VIEW_EVALS`, `RM_VIEW_NORMALS`, `RM_VIEW_DEPTH`, `RM_VIEW_AO`).",
+        f"To march only near the objects, see [{BOUNDS_HEADING[3:]}](#{slug(BOUNDS_HEADING[3:])}).",
         "",
         "## Conventions",
         "",
@@ -560,6 +720,7 @@ def build_page(files: list[GlslFile], thumbs: dict[tuple[str, int], Thumbnail], 
         lines += ["Names with an underscore are a file's own helpers and are not listed above: "
                   + ", ".join(f"`{n}`" for n in private) + ".", ""]
     lines += [
+        *bounds_section(),
         "## Marching: `raymarch.glsl`",
         "",
         f"> {prose(raymarch.header)}",
@@ -606,11 +767,14 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"removed {stale.relative_to(ROOT)}", file=sys.stderr)
         gallery_s = renderer.png(str(GALLERY), DOCS / "img" / "gallery.png", GALLERY_SIZE)
         example_s = renderer.png(EXAMPLE, DOCS / "img" / "example.png", EXAMPLE_SIZE)
+        bounds_s = renderer.png(BOUNDS_EXAMPLE, DOCS / "img" / "bounds_example.png", EXAMPLE_SIZE)
         timings = [
             f"Rendered by `scripts/sdf_docs.py` with the tool's headless renderer on {renderer.info}: "
             f"{len(thumbs)} thumbnails at {THUMB_SIZE[0]}x{THUMB_SIZE[1]} in {thumb_s:.1f} s in all (compiles "
             f"included), the gallery at {GALLERY_SIZE[0]}x{GALLERY_SIZE[1]} in {gallery_s:.1f} s, the example at "
-            f"{EXAMPLE_SIZE[0]}x{EXAMPLE_SIZE[1]} in {example_s:.1f} s."
+            f"{EXAMPLE_SIZE[0]}x{EXAMPLE_SIZE[1]} in {example_s:.1f} s, the bounded example in {bounds_s:.1f} s.",
+            "",
+            renderer.bound_costs({"the bounded example": BOUNDS_EXAMPLE, "the gallery": str(GALLERY)}, EXAMPLE_SIZE),
         ]
     page = build_page(files, thumbs, timings)
     if args.check:

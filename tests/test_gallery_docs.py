@@ -1,11 +1,13 @@
 """examples/gallery.glsl and docs/sdf.md (written by scripts/sdf_docs.py), on the real renderer.
 
 The gallery renders at 160x90 into RGBA32F (as #version 300 es and 330 core) without a single non-finite value and
-shows its colourful objects; its bound (map() evaluates the 2 x 2 cells around p, not 34 objects) gives the same
-image as evaluating every object; every object stays inside the part of its cell that the bound assumes; and it
-draws every 3D primitive of shadertoy_local/shaders/sdf/. The page names every sd*/ud* function defined in
-shadertoy_local/shaders/sdf/*.glsl
-(found here with a regex of its own, not the script's parser) and every image it shows exists.
+shows its colourful objects; its bound in map() (it evaluates the 2 x 2 cells around p, not 34 objects) gives the
+same image as evaluating every object; its ray bounds (one per row, raymarch/intervals.glsl) give the same image as
+-D RM_BOUNDS=0, which marches every ray whole, for fewer map() calls (counted by the probe); every object stays
+inside the part of its cell that both bounds assume; GALLERY_SOLO shows one object; and it draws every 3D primitive
+of shadertoy_local/shaders/sdf/. The page names every sd*/ud* function defined in shadertoy_local/shaders/sdf/*.glsl
+and every function of the interval files (found here with regexes of its own, not the script's parser), every image
+it shows exists, its bounded example renders the same with and without bounds, and it is what the script writes.
 """
 
 from __future__ import annotations
@@ -18,19 +20,36 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState
+from shadertoy_local.measure.probe import MarchProbe, probe_march
 from shadertoy_local.output.headless import render
 
 ROOT = Path(__file__).resolve().parent.parent
 GALLERY = ROOT / "examples" / "gallery.glsl"
-SDF_DIR = ROOT / "shadertoy_local" / "shaders" / "sdf"
+SHADERS = ROOT / "shadertoy_local" / "shaders"
+SDF_DIR = SHADERS / "sdf"
+INTERVAL_FILES = (SHADERS / "raymarch" / "intervals.glsl", SHADERS / "lighting" / "shadow_intervals.glsl")
 PAGE = ROOT / "docs" / "sdf.md"
 SIZE = (160, 90)
 
 # Thresholds, with the values measured on llvmpipe (LLVM 15) at 160x90, iTime 0.
 MIN_COLOURFUL = 0.05     # fraction of pixels with HSV saturation > 0.3 (the objects): measured 0.106
 MIN_HUES = 8             # of 12 hue bins, how many such pixels fill (at least 3 pixels each): measured 12
-MAX_BOUND_DIFF = 0.02    # max |bounded - every object| over RGB: measured 0.00014 (0.0099 at 640x360)
+MAX_BOUND_DIFF = 0.02    # max |bounded - every object| over RGB: measured 0.0000068 (0.0000029 at 640x360)
 MIN_CELL_GAP = 0.0       # smallest distance of an object to the walls of its cell prism: measured 0.040 (object 29)
+# Bounds against -D RM_BOUNDS=0. The two march from different places (a bound's entry, the camera), so their hits
+# agree within the hit threshold: they part only on rays that graze a silhouette within it, and on the Mandelbulb,
+# whose detail is finer than a pixel here. A bound that cuts an object moves whole patches of hits; one that stops
+# a shadow too early (pad below tmax / k) changes penumbrae where the hits agree. The limits, against what was
+# measured with the gallery as it is and with deliberately broken bounds (the rows' tops at y = 1.3 or 1.45, the
+# shadow's pad at 0.1 or 0), each of which fails one of them:
+MAX_CHANGED = 0.01       # pixels whose colour differs by > 2/255: measured 0.0025 (36 of 14400)
+MAX_MOVED = 0.001        # pixels whose first hit moved by > 1% of t (or appeared): measured 0.0003 (4); tops cut: 24
+AGREE_T = 1e-4           # hits agree: t within 1e-4 of t and normals within 0.5 degrees (99.2% of pixels)
+AGREE_NORMAL_DEG = 0.5
+MAX_SHADING_DIFF = 2.0 / 255   # colour where the hits agree: measured 1.1/255; tops at 1.45: 3.3/255 (the shadows
+                               # stop there), the pad at 0.1: 6.5/255, at 0: 19.7/255
+MAX_EXAMPLE_CHANGED = 0.001   # the page's bounded example (no fractal): measured 0.00014 (2 of 14400)
+MIN_EVALS_RATIO = 2.0    # map() calls per pixel without bounds / with: measured 31.0 / 9.24 = 3.4 (the example: 4.3)
 
 DEFINITION_RE = re.compile(r"^\w+\s+((?:sd|ud)\w*)\s*\(([^)]*)\)[^;{]*\{", re.M)
 
@@ -88,6 +107,63 @@ def test_bounded_map_matches_every_object(gallery_images):
     assert worst <= MAX_BOUND_DIFF, f"bounded and full gallery differ by {worst:.4f} at pixel ({x}, {y})"
 
 
+@pytest.fixture(scope="module")
+def gallery_probes(session_ctx) -> dict[str, MarchProbe]:
+    """The gallery's march data at SIZE with its bounds and with -D RM_BOUNDS=0 (shadertoy_local/measure/probe.py)."""
+    return {name: probe_march(GALLERY, SIZE, defines=defines, ctx=session_ctx)
+            for name, defines in (("bounded", {}), ("whole", {"RM_BOUNDS": "0"}))}
+
+
+def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
+    """The fraction of pixels whose colour differs by more than 2/255 in some channel."""
+    return float((np.abs(a - b).max(axis=-1) > 2.0 / 255).mean())
+
+
+def test_bounds_change_the_cost_not_the_picture(gallery_probes):
+    """Marching only inside the rows' bounds (and shadowing only near them) gives the picture of marching every
+    ray whole, for fewer map() calls."""
+    bounded, whole = gallery_probes["bounded"], gallery_probes["whole"]
+    assert bounded.nonfinite() == 0 and whole.nonfinite() == 0
+    changed = changed_fraction(bounded.color, whole.color)
+    assert changed <= MAX_CHANGED, f"{changed:.2%} of the pixels change with -D RM_BOUNDS=0; limit {MAX_CHANGED:.0%}"
+
+    t_b, t_w = np.nan_to_num(bounded.t), np.nan_to_num(whole.t)
+    moved = (bounded.hit != whole.hit) | (np.abs(t_b - t_w) > 0.01 * t_w)
+    assert moved.mean() <= MAX_MOVED, (f"{int(moved.sum())} pixels hit elsewhere with -D RM_BOUNDS=0 (a bound cuts "
+                                       f"an object?); limit {MAX_MOVED:.1%} of {moved.size}")
+
+    # The floor's normal is not computed by rmNormal (it is exactly up), so the probe reads zero there in both.
+    unset = (np.abs(bounded.normal).sum(-1) == 0) & (np.abs(whole.normal).sum(-1) == 0)
+    cos = np.where(unset, 1.0, (bounded.normal * whole.normal).sum(-1))
+    agree = (bounded.hit == whole.hit) & (np.abs(t_b - t_w) <= AGREE_T * t_w) & (
+        cos >= np.cos(np.radians(AGREE_NORMAL_DEG)))
+    assert agree.mean() > 0.95, f"only {agree.mean():.1%} of the hits agree"
+    shading = float(np.abs(bounded.color - whole.color).max(-1)[agree].max())
+    assert shading <= MAX_SHADING_DIFF, (f"where the hits agree, the colour still differs by {shading * 255:.1f}/255 "
+                                         "(a shadow stopped too early?)")
+
+    ratio = whole.evals.mean() / bounded.evals.mean()
+    assert ratio >= MIN_EVALS_RATIO, (f"map() calls per pixel: {bounded.evals.mean():.2f} with bounds, "
+                                      f"{whole.evals.mean():.2f} without; expected at least {MIN_EVALS_RATIO}x")
+
+
+def test_gallery_solo_shows_one_object(session_ctx):
+    """-D GALLERY_SOLO=k (the thumbnails) marches one bound around object k alone: the capsule, which reaches up
+    to its prism's top, renders finite, on the grey backdrop, and as it does without bounds."""
+    defines = {"GALLERY_SOLO": "4"}
+    img = render(str(GALLERY), FrameState(size=SIZE), target="rgba32f", ctx=session_ctx, defines=defines)
+    whole = render(str(GALLERY), FrameState(size=SIZE), target="rgba32f", ctx=session_ctx,
+                   defines={**defines, "RM_BOUNDS": "0"})
+    assert np.isfinite(img).all()
+    rgb = np.clip(img[..., :3], 0.0, 1.0)
+    saturation = rgb.max(-1) - rgb.min(-1)
+    # measured: 4.7% of the pixels coloured, 86% grey, none changed without bounds
+    assert 0.02 < (saturation > 0.2).mean() < 0.5, "the object should fill part of the frame, not none or all"
+    assert (saturation < 0.05).mean() > 0.5, "the backdrop should be grey"
+    changed = changed_fraction(img[..., :3], whole[..., :3])
+    assert changed <= MAX_CHANGED, f"{changed:.2%} of the pixels change with -D RM_BOUNDS=0"
+
+
 FIT_CHECK = """#define mainImage galleryImage
 %s
 #undef mainImage
@@ -117,8 +193,8 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
 
 
 def test_objects_stay_inside_their_cells(session_ctx):
-    """map()'s bound on the other cells assumes every object inside |x|, |z| <= OBJECT_HALF_WIDTH, y <= OBJECT_HEIGHT
-    around its cell's floor centre: no wall or top point of that prism may be inside an object."""
+    """map()'s bound on the other cells and the rows' bounds assume every object inside |x|, |z| <= OBJECT_HALF_WIDTH,
+    y <= OBJECT_HEIGHT around its cell's floor centre: no wall or top point of that prism may be inside an object."""
     count = int(re.search(r"#define OBJECT_COUNT (\d+)", GALLERY.read_text())[1])
     img = render(FIT_CHECK % GALLERY.read_text(), FrameState(size=(count, 1)), target="rgba32f", ctx=session_ctx)
     gaps = img[0, :, 0]
@@ -164,3 +240,40 @@ def test_page_is_up_to_date_with_the_glsl():
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "sdf_docs.py"), "--check"], capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
+
+
+BOUNDS_SECTION_RE = re.compile(r"^## March only where something is\n(.*?)(?=^## )", re.M | re.S)
+GLSL_BLOCK_RE = re.compile(r"^```glsl\n(.*?)^```", re.M | re.S)
+
+
+def bounds_section() -> str:
+    found = BOUNDS_SECTION_RE.search(PAGE.read_text())
+    assert found, "docs/sdf.md has no section \"March only where something is\": rerun scripts/sdf_docs.py"
+    return found[1]
+
+
+def test_page_documents_every_interval_function():
+    """The section on bounds names the defines and every function of raymarch/intervals.glsl and
+    lighting/shadow_intervals.glsl."""
+    section = bounds_section()
+    names = {"RM_BOUND_COUNT", "RM_BOUNDS", "rmBoundInterval"}
+    for path in INTERVAL_FILES:
+        names |= set(re.findall(r"^\w+\s+(rm\w+)\s*\([^)]*\)\s*\{", path.read_text(), re.M))
+    assert len(names) >= 11, names                    # the regex found the files' functions
+    missing = sorted(n for n in names if not re.search(rf"\b{n}\b", section))
+    assert not missing, f"docs/sdf.md's section on bounds does not name {missing}"
+    assert "scenes.md" in section, "the section should point to the scene files' bounds"
+
+
+def test_page_bounds_example_renders_the_same_without_bounds(session_ctx):
+    """The page's example (its own copy, read from docs/sdf.md) compiles, and its bounds change its cost, not its
+    picture: measured 2 of 14400 pixels over 2/255, 13.1 against 56.9 map() calls per pixel."""
+    blocks = GLSL_BLOCK_RE.findall(bounds_section())
+    assert len(blocks) == 1, "the section should show one complete example"
+    bounded, whole = (probe_march(blocks[0], SIZE, defines=d, ctx=session_ctx) for d in ({}, {"RM_BOUNDS": "0"}))
+    assert bounded.nonfinite() == 0 and whole.nonfinite() == 0
+    changed = changed_fraction(bounded.color, whole.color)
+    assert changed <= MAX_EXAMPLE_CHANGED, f"{changed:.2%} of the example's pixels change with -D RM_BOUNDS=0"
+    ratio = whole.evals.mean() / bounded.evals.mean()
+    assert ratio >= MIN_EVALS_RATIO, (f"the example's map() calls per pixel: {bounded.evals.mean():.2f} with bounds, "
+                                      f"{whole.evals.mean():.2f} without")

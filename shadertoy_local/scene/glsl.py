@@ -260,10 +260,13 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
         if s.shadows.kind == "soft":
             k = num(1.0 / s.shadows.width)
             whole = f"rmSoftShadow(ro, l, {tmin}, {tmax}, {k})"
-            bounded = f"rmSoftShadowBounded(ro, l, {tmin}, {tmax}, {k}, {num(s.shadows.tmax * s.shadows.width)})"
+            # The penumbra's reach: sqrt(2) tmax / k (the improved shadow's estimate can read 1/sqrt(2) of a
+            # distance; tmax / k would do for the classic one).
+            reach = math.sqrt(2.0) * s.shadows.tmax * s.shadows.width
+            bounded = f"rmSoftShadowBounded(ro, l, {tmin}, {tmax}, {k}, {num(reach)})"
             low_sun = f"l.y * {k} < 2.0"
             why = "a sun this low (or below the horizon) meets the floor's own penumbra: march the whole ray"
-            pad_note = "grown by the penumbra's reach, tmax * width"
+            pad_note = "grown by the penumbra's reach, sqrt(2) tmax * width"
         else:
             whole = f"rmHardShadow(ro, l, {tmin}, {tmax})"
             bounded = f"rmHardShadowBounded(ro, l, {tmin}, {tmax}, 0.0)"

@@ -3,7 +3,8 @@
 // bound instead of at tmax. It still starts at tmin and takes the steps an unbounded march would: a soft shadow's
 // penumbra is an estimate from where its samples fall, and jumping to the first bound moved those samples and the
 // penumbra with them (up to 0.4 of the shadow term with a wide penumbra, measured on the course's union scene).
-// Give pad >= tmax / k, the penumbra's reach: farther than that from every object, k * d / t stays above 1.
+// Give pad >= sqrt(2) * tmax / k, the penumbra's reach: farther than that from every object the shadow term stays
+// 1 (tmax / k for the classic shadow; the improved one's estimate d can read 1/sqrt(2) of the true distance).
 #ifndef LIGHTING_SHADOW_INTERVALS_GLSL
 #define LIGHTING_SHADOW_INTERVALS_GLSL
 
