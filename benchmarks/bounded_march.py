@@ -6,7 +6,9 @@ measured side by side in one run:
   no refinement, a miss when the budget runs out), every ray marched whole (RM_BOUNDS 0);
 - unbounded: the compiled scene with RM_BOUNDS 0 (the compiled scene before bounds) and the library's march settings
   (footprint hit test, over-relaxation, refinement, 256 steps: library_march() says why);
-- bounded: the same with RM_BOUNDS 1 (bounds, analytic floor, pruned map()), as scenes now compile.
+- bounded: the same with RM_BOUNDS 1 (bounds, analytic floor, pruned map()), as scenes now compile;
+- bounded_classic: classic's settings with RM_BOUNDS 1: the bounds alone, at classic's own hit threshold, so that
+  the comparison with classic is at equal threshold as well as at the quality target.
 
 Per scene and configuration: map() evaluations per pixel over the whole shading (march, normal, shadow, AO; the
 probe of shadertoy_local.measure.probe), the frame time (GPU ms by timer query and host ms around draw + finish;
@@ -39,7 +41,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-CONFIGS = ("classic", "unbounded", "bounded")
+CONFIGS = ("classic", "unbounded", "bounded", "bounded_classic")
 
 
 def scene_paths(names: list[str] | None) -> list[Path]:
@@ -69,7 +71,7 @@ def defines_for(config: str) -> dict[str, str]:
     from shadertoy_local.measure.accuracy import CLASSIC
 
     table = {"classic": {**CLASSIC, "RM_BOUNDS": "0"}, "unbounded": {**library_march(), "RM_BOUNDS": "0"},
-             "bounded": {**library_march(), "RM_BOUNDS": "1"}}
+             "bounded": {**library_march(), "RM_BOUNDS": "1"}, "bounded_classic": {**CLASSIC, "RM_BOUNDS": "1"}}
     return table[config]
 
 
@@ -150,6 +152,10 @@ def bench_scene(ctx: Any, path: Path, args: argparse.Namespace) -> dict[str, Any
     row["evals_ratio"] = round(c["evals_per_pixel"] / max(b["evals_per_pixel"], 1e-9), 3)
     row["host_ratio"] = round(c["host_ms"] / max(b["host_ms"], 1e-9), 3)
     row["gpu_ratio"] = round(c["gpu_ms"] / max(b["gpu_ms"], 1e-9), 3)
+    bc = row["bounded_classic"]
+    row["evals_ratio_equal_threshold"] = round(c["evals_per_pixel"] / max(bc["evals_per_pixel"], 1e-9), 3)
+    row["host_ratio_equal_threshold"] = round(c["host_ms"] / max(bc["host_ms"], 1e-9), 3)
+    row["gpu_ratio_equal_threshold"] = round(c["gpu_ms"] / max(bc["gpu_ms"], 1e-9), 3)
     row["unbounded_over_bounded_evals"] = round(row["unbounded"]["evals_per_pixel"]
                                                 / max(b["evals_per_pixel"], 1e-9), 3)
     return row
@@ -170,10 +176,13 @@ def cost_only(ctx: Any, path: Path, state: Any, args: argparse.Namespace) -> dic
         row[config].update(timing[config])
     row["agreement"] = {"pixels_judged_pct": math.nan, "max_8bit_diff": -1, "over_1_pct": math.nan}
     row["empty"] = empty_scene_cost(path, args.size, state, ctx)
-    c, b = row["classic"], row["bounded"]
+    c, b, bc = row["classic"], row["bounded"], row["bounded_classic"]
     row["evals_ratio"] = round(c["evals_per_pixel"] / max(b["evals_per_pixel"], 1e-9), 3)
     row["host_ratio"] = round(c["host_ms"] / max(b["host_ms"], 1e-9), 3)
     row["gpu_ratio"] = round(c["gpu_ms"] / max(b["gpu_ms"], 1e-9), 3)
+    row["evals_ratio_equal_threshold"] = round(c["evals_per_pixel"] / max(bc["evals_per_pixel"], 1e-9), 3)
+    row["host_ratio_equal_threshold"] = round(c["host_ms"] / max(bc["host_ms"], 1e-9), 3)
+    row["gpu_ratio_equal_threshold"] = round(c["gpu_ms"] / max(bc["gpu_ms"], 1e-9), 3)
     return row
 
 
@@ -229,6 +238,12 @@ def main() -> int:
         "mean_gpu_ratio_course": mean([r["gpu_ratio"] for r in course]),
         "geomean_evals_ratio_course": round(statistics.geometric_mean([r["evals_ratio"] for r in course]), 3)
         if course else math.nan,
+        "mean_evals_ratio_equal_threshold_course": mean([r["evals_ratio_equal_threshold"] for r in course]),
+        "mean_host_ratio_equal_threshold_course": mean([r["host_ratio_equal_threshold"] for r in course]),
+        "mean_gpu_ratio_equal_threshold_course": mean([r["gpu_ratio_equal_threshold"] for r in course]),
+        "error_not_worse_equal_threshold_course": sum(
+            r["bounded_classic"]["error_score"] <= r["classic"]["error_score"] * 1.0001 + 1e-9 for r in course),
+        "meets_target_course": {c: sum(r[c]["error_score"] <= 1.0 for r in course) for c in CONFIGS},
         "error_not_worse_course": sum(r["bounded"]["error_score"] <= r["classic"]["error_score"] * 1.0001 + 1e-9
                                       for r in course),
         "rows": rows,
@@ -249,20 +264,29 @@ def print_table(summary: dict[str, Any], on_cpu: bool) -> None:
     print("| scene | evals/px classic / unbounded / bounded (empty scene: classic, bounded) "
           f"| evals ratio classic/bounded | {'host' if on_cpu else 'GPU'} ms classic / unbounded / bounded | ms ratio "
           "| error score classic / unbounded / bounded | worst metric (bounded) "
-          "| bounded vs unbounded: max 8-bit diff, % > 1 |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| bounded vs unbounded: max 8-bit diff, % > 1 | bounded at classic's threshold: evals/px, ms, error, "
+          "evals and ms ratio |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in summary["rows"]:
         c, u, b = r["classic"], r["unbounded"], r["bounded"]
         print(f"| {r['scene']} | {c['evals_per_pixel']:.1f} / {u['evals_per_pixel']:.1f} / {b['evals_per_pixel']:.1f} "
               f"({r['empty']['classic']:.1f}, {r['empty']['bounded']:.1f}) | {r['evals_ratio']:.2f}x | "
               f"{c[ms]:.2f} / {u[ms]:.2f} / {b[ms]:.2f} | {r['host_ratio' if on_cpu else 'gpu_ratio']:.2f}x | "
               f"{c['error_score']:.3g} / {u['error_score']:.3g} / {b['error_score']:.3g} | {worst(b)} | "
-              f"{r['agreement']['max_8bit_diff']}, {r['agreement']['over_1_pct']} % |")
+              f"{r['agreement']['max_8bit_diff']}, {r['agreement']['over_1_pct']} % | "
+              f"{r['bounded_classic']['evals_per_pixel']:.1f}, {r['bounded_classic'][ms]:.2f}, "
+              f"{r['bounded_classic']['error_score']:.3g}, {r['evals_ratio_equal_threshold']:.2f}x, "
+              f"{r['host_ratio_equal_threshold' if on_cpu else 'gpu_ratio_equal_threshold']:.2f}x |")
     print(f"\nmean over the {summary['course_scenes']} course scenes (original.toml aside): "
           f"{summary['mean_evals_ratio_course']}x fewer map() evaluations than classic (geometric "
           f"{summary['geomean_evals_ratio_course']}x), {summary['mean_host_ratio_course']}x host ms, "
           f"{summary['mean_gpu_ratio_course']}x GPU ms; bounded error score not above classic's on "
-          f"{summary['error_not_worse_course']} of {summary['course_scenes']}")
+          f"{summary['error_not_worse_course']} of {summary['course_scenes']}; meeting the quality target: "
+          f"{summary['meets_target_course']}. At classic's own threshold (bounded_classic): "
+          f"{summary['mean_evals_ratio_equal_threshold_course']}x fewer evaluations, "
+          f"{summary['mean_host_ratio_equal_threshold_course']}x host ms, "
+          f"{summary['mean_gpu_ratio_equal_threshold_course']}x GPU ms; error score not above classic's on "
+          f"{summary['error_not_worse_equal_threshold_course']} of {summary['course_scenes']}")
 
 
 def worst(values: dict[str, Any]) -> str:
