@@ -398,8 +398,8 @@ def test_compare_diff_onto_an_input_is_refused(tmp_path, capsys, monkeypatch, wh
     ('name = "t"', 'name = "a\\nb"', "scene.toml:1: name: must be one line of printable text"),
     ('name = "t"', 'name = "a\\u0000b"', "scene.toml:1: name: must be one line of printable text"),
     ("max_steps = 50", "max_steps = 50\nomegaa = 1.2",
-     "did you mean omega?); allowed here: budget, epsilon, far_from, far_plane, max_distance, max_steps, omega, "
-     "step_scale"),
+     "did you mean omega?); allowed here: bounds, budget, epsilon, far_from, far_plane, max_distance, max_steps, "
+     "omega, step_scale"),
 ])
 def test_scene_values_that_compiled_into_broken_glsl(tmp_path, capsys, old, new, needle):
     path = write_scene(tmp_path, SCENE.replace(old, new))
