@@ -1,6 +1,7 @@
-// RMHit rmMarch(vec3 ro, vec3 rd) and rmMarchRange(ro, rd, tmin, tmax): sphere tracing of the user's map()
-// with over-relaxation and its overlap check (Keinert 2014), a hit test in pixel footprints, inside start by
-// sign tracking, a step scale for non-Lipschitz fields and a policy for an exhausted step budget (config.glsl).
+// RMHit rmMarch(vec3 ro, vec3 rd), rmMarchRange(ro, rd, tmin, tmax) and rmMarchSpan (with a step budget, for
+// intervals): sphere tracing of the user's map() with over-relaxation and its overlap check (Keinert 2014), a hit
+// test in pixel footprints, inside start by sign tracking, a step scale for non-Lipschitz fields and a policy for
+// an exhausted step budget (config.glsl).
 #ifndef RAYMARCH_MARCH_GLSL
 #define RAYMARCH_MARCH_GLSL
 
@@ -61,7 +62,7 @@ float rmRefineHit(vec3 ro, vec3 rd, float side, float ta, float da, float tb, fl
 }
 
 // The pixel's first march, for the debug views: rmKeepPrimary keeps the first one reported (rmMarch and
-// rmMarchIntervals report theirs), rmReplacePrimary puts h in its place (a hit finished in closed form, like an
+// rmMarchBounded report theirs), rmReplacePrimary puts h in its place (a hit finished in closed form, like an
 // analytic floor behind a march that missed).
 void rmKeepPrimary(RMHit h)
 {
