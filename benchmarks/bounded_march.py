@@ -148,17 +148,18 @@ def bench_scene(ctx: Any, path: Path, args: argparse.Namespace) -> dict[str, Any
                         "over_1_pct": round(100.0 * float((diff[right] > 1).mean()), 4) if right.any() else 0.0,
                         "max_8bit_diff_all": int(diff.max())}
     row["empty"] = empty_scene_cost(path, args.size, state, ctx)
-    c, b = row["classic"], row["bounded"]
-    row["evals_ratio"] = round(c["evals_per_pixel"] / max(b["evals_per_pixel"], 1e-9), 3)
-    row["host_ratio"] = round(c["host_ms"] / max(b["host_ms"], 1e-9), 3)
-    row["gpu_ratio"] = round(c["gpu_ms"] / max(b["gpu_ms"], 1e-9), 3)
-    bc = row["bounded_classic"]
-    row["evals_ratio_equal_threshold"] = round(c["evals_per_pixel"] / max(bc["evals_per_pixel"], 1e-9), 3)
-    row["host_ratio_equal_threshold"] = round(c["host_ms"] / max(bc["host_ms"], 1e-9), 3)
-    row["gpu_ratio_equal_threshold"] = round(c["gpu_ms"] / max(bc["gpu_ms"], 1e-9), 3)
+    add_ratios(row)
     row["unbounded_over_bounded_evals"] = round(row["unbounded"]["evals_per_pixel"]
-                                                / max(b["evals_per_pixel"], 1e-9), 3)
+                                                / max(row["bounded"]["evals_per_pixel"], 1e-9), 3)
     return row
+
+
+def add_ratios(row: dict[str, Any]) -> None:
+    """classic over bounded (and over bounded at classic's threshold) of evaluations, host ms and GPU ms."""
+    c = row["classic"]
+    for suffix, other in (("", row["bounded"]), ("_equal_threshold", row["bounded_classic"])):
+        for key, value in (("evals", "evals_per_pixel"), ("host", "host_ms"), ("gpu", "gpu_ms")):
+            row[f"{key}_ratio{suffix}"] = round(c[value] / max(other[value], 1e-9), 3)
 
 
 def cost_only(ctx: Any, path: Path, state: Any, args: argparse.Namespace) -> dict[str, Any]:
@@ -176,13 +177,7 @@ def cost_only(ctx: Any, path: Path, state: Any, args: argparse.Namespace) -> dic
         row[config].update(timing[config])
     row["agreement"] = {"pixels_judged_pct": math.nan, "max_8bit_diff": -1, "over_1_pct": math.nan}
     row["empty"] = empty_scene_cost(path, args.size, state, ctx)
-    c, b, bc = row["classic"], row["bounded"], row["bounded_classic"]
-    row["evals_ratio"] = round(c["evals_per_pixel"] / max(b["evals_per_pixel"], 1e-9), 3)
-    row["host_ratio"] = round(c["host_ms"] / max(b["host_ms"], 1e-9), 3)
-    row["gpu_ratio"] = round(c["gpu_ms"] / max(b["gpu_ms"], 1e-9), 3)
-    row["evals_ratio_equal_threshold"] = round(c["evals_per_pixel"] / max(bc["evals_per_pixel"], 1e-9), 3)
-    row["host_ratio_equal_threshold"] = round(c["host_ms"] / max(bc["host_ms"], 1e-9), 3)
-    row["gpu_ratio_equal_threshold"] = round(c["gpu_ms"] / max(bc["gpu_ms"], 1e-9), 3)
+    add_ratios(row)
     return row
 
 

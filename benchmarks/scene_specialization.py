@@ -28,7 +28,6 @@ time goes (see ABLATIONS below).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -132,7 +131,7 @@ def bench_scene(ctx, name: str, scene, args, glsl_version: str, run_tag: str) ->
     tag = f"\n// {run_tag} {name} {size[0]}x{size[1]}\n"   # a new text per program: no in-memory cache hit
     # The compiled scene without bounds, as the generic shader marches: this measures specialisation alone
     # (benchmarks/bounded_march.py measures the bounds).
-    unbounded = dataclasses.replace(scene, march=dataclasses.replace(scene.march, bounds=False))
+    unbounded = scene.without_bounds()
     texts = {"compiled": compile_scene(unbounded), "generic": generic_shader(scene.defines)}
     if args.ablate:
         texts.update(ablation_texts(scene.defines))

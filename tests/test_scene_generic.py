@@ -4,7 +4,6 @@ scenes it cannot hold are refused with a clear error. Rendered on llvmpipe; the 
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -128,7 +127,7 @@ def generic(session_ctx):
 
 def compiled_images(ctx, scene) -> list[np.ndarray]:
     # Without bounds, as the generic shader marches: each ray whole (the bounded march is tests/test_bounded_march.py).
-    unbounded = dataclasses.replace(scene, march=dataclasses.replace(scene.march, bounds=False))
+    unbounded = scene.without_bounds()
     source = assemble_image_pass(ShaderSource(compile_scene(unbounded), f"{scene.name} (compiled)"))
     renderer = ImageRenderer(ctx, source)
     try:

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import json
 from collections.abc import Callable, Sequence
@@ -65,7 +64,7 @@ def render_ours(ctx: moderngl.Context, scene: Scene, size: int, time: float) -> 
     # Without bounds: the template marches every ray whole, and where its grazing rays run out of steps below the
     # horizon it shows the background. The bounded march hits the floor there in closed form, which is right but
     # is not what a student's template is compared against.
-    unbounded = dataclasses.replace(scene, march=dataclasses.replace(scene.march, bounds=False))
+    unbounded = scene.without_bounds()
     source = ShaderSource(compile_scene(unbounded), f"{slug(scene.name)}.glsl", bundled_shader_dir())
     return render(source, FrameState(size=(size, size), time=time), ctx=ctx)[..., :3]
 

@@ -193,12 +193,20 @@ def _bound_arrays(prefix: str, bounds: tuple[Bound, ...] | list[Bound]) -> list[
             f"const vec3 {prefix}_HI[{n}] = vec3[{n}](" + ", ".join(vec(b.hi) for b in bounds) + ");"]
 
 
+def _whole_shadow(s: Scene, origin: str, to_sun: str) -> str:
+    """The shadow toward the sun marched over the whole [tmin, tmax], as the library's rmSoftShadow/rmHardShadow."""
+    tmin, tmax = num(s.shadows.tmin), num(s.shadows.tmax)
+    if s.shadows.kind == "soft":
+        return f"rmSoftShadow({origin}, {to_sun}, {tmin}, {tmax}, {num(1.0 / s.shadows.width)})"
+    return f"rmHardShadow({origin}, {to_sun}, {tmin}, {tmax})"
+
+
 def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
     """The bounds and what uses them (scene/plan.py): near() for map()'s skipping, the regions with the ray
     intervals through them, the primary march with the analytic floor, the sun's shadow and the AO."""
     lines = ["// ---- Bounds (scene/bounds.py, scene/plan.py): march only where something is. -D RM_BOUNDS=0 marches",
              "// every ray whole and evaluates every object everywhere, as classic sphere tracing does."]
-    skippable = [o.bound for o in plan.objects if o.bound is not None and o.rule != "always"]
+    skippable = [b for b in (plan.objects[i].bound for i in plan.skippable) if b is not None]
     if skippable:
         lines += ["// The bounds of the objects map() may skip: a sphere (centre, radius) and a box [lo, hi] each, in",
                   "// world space, valid at every time; outside, the object's distance is at least the distance to the",
@@ -257,9 +265,9 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
                   "}", ""]
     if s.shadows.enabled:
         tmin, tmax = num(s.shadows.tmin), num(s.shadows.tmax)
+        whole = _whole_shadow(s, "ro", "l")
         if s.shadows.kind == "soft":
             k = num(1.0 / s.shadows.width)
-            whole = f"rmSoftShadow(ro, l, {tmin}, {tmax}, {k})"
             # The penumbra's reach: sqrt(2) tmax / k (the improved shadow's estimate can read 1/sqrt(2) of a
             # distance; tmax / k would do for the classic one).
             reach = math.sqrt(2.0) * s.shadows.tmax * s.shadows.width
@@ -268,7 +276,6 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
             why = "a sun this low (or below the horizon) meets the floor's own penumbra: march the whole ray"
             pad_note = "grown by the penumbra's reach, sqrt(2) tmax * width"
         else:
-            whole = f"rmHardShadow(ro, l, {tmin}, {tmax})"
             bounded = f"rmHardShadowBounded(ro, l, {tmin}, {tmax}, 0.0)"
             low_sun = "l.y <= 0.0"
             why = "a sun below the horizon is behind the floor: march the whole ray"
@@ -301,7 +308,7 @@ def compile_scene(scene: Scene) -> str:
     floor_y = "p.y" if s.floor.height == 0.0 else f"p.y - {num(s.floor.height)}"
     start = floor_y if s.floor.enabled else num(FAR)
     # near() indexes the BOUND_* arrays by position among the objects that may be skipped.
-    skippable = [i for i, o in enumerate(plan.objects) if o.bound is not None and o.rule != "always"]
+    skippable = plan.skippable
     guards = [_guard(skippable.index(i), o) if i in skippable else "" for i, o in enumerate(plan.objects)]
     skip_note = ("; an object is evaluated only where its bound is near enough to matter (near())" if skippable
                  else "")
@@ -380,11 +387,7 @@ def compile_scene(scene: Scene) -> str:
         to_sun = "SUN_DIRECTION"
     if s.shadows.enabled:
         origin = "rmShadowOrigin(p, n, h.t)"
-        if s.shadows.kind == "soft":
-            whole = (f"rmSoftShadow({origin}, {to_sun}, {num(s.shadows.tmin)}, {num(s.shadows.tmax)}, "
-                     f"{num(1.0 / s.shadows.width)})")
-        else:
-            whole = f"rmHardShadow({origin}, {to_sun}, {num(s.shadows.tmin)}, {num(s.shadows.tmax)})"
+        whole = _whole_shadow(s, origin, to_sun)
         if plan.regions is not None:
             light_terms += ["#if RM_BOUNDS",
                             f"        float sun = rmLambert(n, {to_sun}) * sunShadow({origin}, {to_sun});", "#else",

@@ -13,7 +13,7 @@ import math
 import re
 import sys
 import unicodedata
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path as FilePath
 from typing import Any, NoReturn
 
@@ -167,6 +167,10 @@ class Scene:
     output: Output = Output()
     objects: tuple[SceneObject, ...] = field(default=())
     defines: tuple[tuple[str, str], ...] = ()      # [defines]: library options, NAME = value, in file order
+
+    def without_bounds(self) -> Scene:
+        """The same scene with `[march] bounds = false`: every ray marched whole (scene/plan.py is not used)."""
+        return replace(self, march=replace(self.march, bounds=False))
 
     @property
     def animated(self) -> bool:

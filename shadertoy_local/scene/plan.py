@@ -37,6 +37,11 @@ class ScenePlan:
     analytic_floor: bool                # the floor is an infinite plane outside the regions: hit in closed form
     notes: tuple[str, ...]              # why a part is marched whole, for the generated code's header
 
+    @property
+    def skippable(self) -> tuple[int, ...]:
+        """The indices of the objects map() may skip by their bounds, in order (the generated BOUND_* arrays)."""
+        return tuple(i for i, o in enumerate(self.objects) if o.bound is not None and o.rule != "always")
+
 
 def plan_scene(scene: Scene) -> ScenePlan:
     floor = scene.floor.enabled          # the floor is still the whole plane (no intersection has clipped it)
