@@ -243,11 +243,14 @@ def _frame_timeout_option(parser: argparse.ArgumentParser) -> None:
                              f"than SECONDS (default {DEFAULT_FRAME_TIMEOUT_S:g}; 0: no limit)")
 
 
-def add_build_options(parser: argparse.ArgumentParser, *, time_wrap: bool = True, frame_timeout: bool = True) -> None:
+def add_build_options(parser: argparse.ArgumentParser, *, time_wrap: bool = True, frame_timeout: bool = True,
+                      pipeline: bool = True) -> None:
     """The flags that say how a project is built (-I, --glsl-version, -D, --time-wrap, --assets, --missing-media,
-    --set) and --frame-timeout: declared here once for every command that builds a renderer; build_options() reads them.
+    --set, --pipeline) and --frame-timeout: declared here once for every command that builds a renderer;
+    build_options() reads them.
 
-    `time_wrap=False` for commands without iTime (sound); `frame_timeout=False` for those without a watchdog."""
+    `time_wrap=False` for commands without iTime (sound); `frame_timeout=False` for those without a watchdog;
+    `pipeline=False` for those that draw no frame passes (sound, export)."""
     parser.add_argument("-I", dest="include_dirs", type=_include_dir, action="append", default=[], metavar="DIR",
                         help="search DIR for #include <...> (before the bundled library); repeatable")
     parser.add_argument("--glsl-version", choices=("auto", "300es", "330"), default="auto",
@@ -267,6 +270,14 @@ def add_build_options(parser: argparse.ArgumentParser, *, time_wrap: bool = True
     parser.add_argument("--set", dest="uniform_values", type=_assignment, action="append", default=[],
                         metavar="NAME=VALUE", help="the value of an #iUniform control (repeatable), e.g. --set k=0.7 "
                                                    "--set c=1,0.5,0 --set on=true; default: the directive's")
+    if pipeline:
+        from shadertoy_local.gl.pipeline import PIPELINE_CHOICES
+
+        parser.add_argument("--pipeline", choices=PIPELINE_CHOICES, default="auto",
+                            help="how passes run: auto (compute where this GPU measured it faster with the same "
+                                 "image, once, cached; `shadertoy-local info` shows the choice), fragment (a "
+                                 "full-screen triangle, as the site), compute (every pass that can; the others "
+                                 "say why not). The image is the same under each")
     if frame_timeout:
         _frame_timeout_option(parser)
 
@@ -286,7 +297,8 @@ def build_options(args: argparse.Namespace) -> BuildOptions:
 
     return BuildOptions(glsl_version=args.glsl_version, include_dirs=tuple(args.include_dirs), defines=args.defines,
                         time_wrap=getattr(args, "time_wrap", None), missing_media=args.missing_media,
-                        assets=args.assets, uniform_values=tuple(args.uniform_values))
+                        assets=args.assets, uniform_values=tuple(args.uniform_values),
+                        pipeline=getattr(args, "pipeline", "auto"))
 
 
 def _force_option(parser: argparse.ArgumentParser, what: str = "an existing output") -> None:
@@ -368,7 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=_positive_float, default=180.0, metavar="S",
                    help="seconds of sound (default 180, as the site)")
     _force_option(s)
-    add_build_options(s, time_wrap=False, frame_timeout=False)
+    add_build_options(s, time_wrap=False, frame_timeout=False, pipeline=False)
     s.set_defaults(func=_cmd_sound)
 
     from shadertoy_local.live.window import CONTROLS
@@ -479,7 +491,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "--media-map wood.png=Abstract1; it goes in README.txt")
     ex.add_argument("--name", help="the shader's name in the JSON (default: the project's file name)")
     _force_option(ex, "existing files")
-    add_build_options(ex)
+    add_build_options(ex, pipeline=False)
     ex.set_defaults(func=_cmd_export)
 
     sc = sub.add_parser("scene", help="scene files: compile one to GLSL, or import the course's scene list",
@@ -1046,9 +1058,16 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_info(args: argparse.Namespace) -> int:
     from shadertoy_local.gl.context import describe, open_headless
 
+    from shadertoy_local.gl.context import compute_derivatives, compute_missing
+    from shadertoy_local.gl.pipeline import auto_choice
+
     opened = open_headless()
     for line in describe(opened.ctx, backend=opened.backend.label, reason=opened.reason).lines():
         print(line)
+    missing = compute_missing(opened.ctx)
+    print(f"compute passes: {'yes' if missing is None else 'no: this context has no ' + missing}")
+    print(f"compute derivatives (GL_NV_compute_shader_derivatives): {'yes' if compute_derivatives(opened.ctx) else 'no'}")
+    print(auto_choice(opened.ctx).line())  # measured now if this GPU and driver were never measured
     return EXIT_OK
 
 

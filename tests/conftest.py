@@ -3,11 +3,17 @@ and `fresh_ctx` for tests that need a context of their own. Real rendering on Me
 
 from __future__ import annotations
 
+import os
+import tempfile
 from collections.abc import Iterator
 
 import pytest
 
 from shadertoy_local import FrameState, ImageRenderer, ShaderSource, assemble_image_pass, headless_context
+
+# `--pipeline auto` caches its measured choice per GPU and driver in the user's cache folder (gl/pipeline.py):
+# the suite (and every command it starts) keeps a cache of its own, so it neither reads nor writes the user's.
+os.environ["SHADERTOY_LOCAL_CACHE_DIR"] = tempfile.mkdtemp(prefix="shadertoy-local-test-cache-")
 
 
 @pytest.fixture(scope="session")

@@ -6,8 +6,8 @@ here, so an option means the same everywhere and reaches the GL call by the same
     command line (cli.build_options) or keyword arguments --> BuildOptions --> build_renderer(ctx, project, options)
                                                                                  --> ProjectRenderer(...)
 
-"auto" becomes a concrete GLSL version in one place, `BuildOptions.for_context`, against the context that will
-compile the programs.
+"auto" becomes a concrete GLSL version and a concrete pipeline (fragment or compute, gl/pipeline.py) in one place,
+`BuildOptions.for_context`, against the context that will compile the programs.
 
 Example:
     >>> from shadertoy_local import headless_context, FrameState
@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 from shadertoy_local import validate
 from shadertoy_local.errors import UsageError, UsageTypeError
+from shadertoy_local.gl.pipeline import PIPELINE_CHOICES
 
 if TYPE_CHECKING:
     import moderngl
@@ -57,6 +58,9 @@ class BuildOptions:
         assets: where a Shadertoy JSON's media are looked up (default: the JSON's folder).
         uniform_values: `--set` values of #iUniform controls, as (NAME, VALUE text) pairs (a mapping works too),
             e.g. (("k", "0.7"), ("c", "1,0.5,0")); checked against the controls when the renderer is built.
+        pipeline: "auto" (compute where this GPU and driver measured it faster with the same image, else
+            fragment), "fragment" (every pass draws a full-screen triangle) or "compute" (every pass that can
+            runs as a compute shader; the others say why not). The image is the same under each.
     """
 
     glsl_version: str = "auto"
@@ -66,6 +70,7 @@ class BuildOptions:
     missing_media: str = "error"
     assets: Path | None = None
     uniform_values: tuple[tuple[str, str], ...] = ()
+    pipeline: str = "auto"
 
     def __post_init__(self) -> None:
         if self.glsl_version not in GLSL_CHOICES:
@@ -81,6 +86,8 @@ class BuildOptions:
                 raise UsageError(f"time_wrap must be a finite number of seconds > 0 (e.g. 6.283185307179586), "
                                  f"got {wrap!r}")
             object.__setattr__(self, "time_wrap", float(wrap))
+        if self.pipeline not in PIPELINE_CHOICES:
+            raise UsageError(f"pipeline must be one of {', '.join(PIPELINE_CHOICES)}, got {self.pipeline!r}")
         if self.missing_media not in MISSING_MEDIA_CHOICES:
             raise UsageError(f"missing_media must be one of {', '.join(MISSING_MEDIA_CHOICES)}, "
                              f"got {self.missing_media!r}")
@@ -90,14 +97,17 @@ class BuildOptions:
 
     def __hash__(self) -> int:  # the mapping proxy is not hashable; its items are
         return hash((self.glsl_version, self.include_dirs, tuple(self.defines.items()), self.time_wrap,
-                     self.missing_media, self.assets, self.uniform_values))
+                     self.missing_media, self.assets, self.uniform_values, self.pipeline))
 
     def for_context(self, ctx: moderngl.Context) -> BuildOptions:
-        """These options with the GLSL version resolved for `ctx` ("auto" -> "300es" or "330"; a version the
-        context cannot compile is a ContextError). The one place "auto" is resolved."""
+        """These options with the GLSL version and the pipeline resolved for `ctx` ("auto" -> "300es" or "330",
+        and "fragment" or "compute"; a version or pipeline the context cannot run is a ContextError). The one
+        place "auto" is resolved."""
         from shadertoy_local.gl.context import choose_glsl_version
+        from shadertoy_local.gl.pipeline import resolve_pipeline
 
-        return replace(self, glsl_version=choose_glsl_version(ctx, self.glsl_version))
+        glsl = choose_glsl_version(ctx, self.glsl_version)
+        return replace(self, glsl_version=glsl, pipeline=resolve_pipeline(ctx, self.pipeline))
 
     def with_defines(self, defines: Mapping[str, str]) -> BuildOptions:
         """These options with `defines` added on top (a later value wins)."""
@@ -151,8 +161,13 @@ def build_renderer(ctx: moderngl.Context, project: Project, options: BuildOption
     `keyboard` shares a keyboard state with the driver (the window)."""
     from shadertoy_local.gl.renderer import FRAME_PASSES, ProjectRenderer
 
+    from shadertoy_local.gl.context import say_once
+
     options = (options or BuildOptions()).for_context(ctx)
-    return ProjectRenderer(ctx, project, glsl_version=options.glsl_version, include_dirs=options.include_dirs,
-                           defines=options.defines, time_wrap=options.time_wrap, keyboard=keyboard,
-                           kinds=FRAME_PASSES if kinds is None else tuple(kinds),
-                           uniform_values=options.uniform_values)
+    renderer = ProjectRenderer(ctx, project, glsl_version=options.glsl_version, include_dirs=options.include_dirs,
+                               defines=options.defines, time_wrap=options.time_wrap, keyboard=keyboard,
+                               kinds=FRAME_PASSES if kinds is None else tuple(kinds),
+                               uniform_values=options.uniform_values, pipeline=options.pipeline)
+    for note in renderer.fallback_notes():  # which passes asked for compute and stay fragment passes, and why
+        say_once(f"shadertoy-local: note: {note}")
+    return renderer

@@ -104,11 +104,21 @@ def failure_text(platform: str, failed: list[tuple[Backend, str]], *, forced: bo
             f"  fix: {install_hint(platform)}")
 
 
+# The context versions asked for (headless and window), newest first: NVIDIA gives exactly the version asked for, and
+# a compute pass needs 4.3+ (source/compute.py); 3.3 is the least this tool runs on.
+CONTEXT_VERSIONS = (450, 430, 330)
+
+
 def _open_standalone_egl() -> moderngl.Context:
     import moderngl
 
-    # moderngl's stubs type **settings as one dict; backend is a keyword setting.
-    return moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
+    for require in CONTEXT_VERSIONS[:-1]:
+        try:
+            # moderngl's stubs type **settings as one dict; backend is a keyword setting.
+            return moderngl.create_standalone_context(backend="egl", require=require)  # type: ignore[arg-type]
+        except Exception:  # glcontext raises plain Exceptions; the next version is tried
+            continue
+    return moderngl.create_standalone_context(backend="egl", require=CONTEXT_VERSIONS[-1])  # type: ignore[arg-type]
 
 
 def _open_standalone_default() -> moderngl.Context:
@@ -183,6 +193,23 @@ def supports_es3(ctx: moderngl.Context) -> bool:
     return ctx.version_code >= 430 or "GL_ARB_ES3_compatibility" in ctx.extensions
 
 
+def compute_missing(ctx: moderngl.Context) -> str | None:
+    """What this context lacks to run a pass as a compute shader (`#version 310 es`), or None when it has it:
+    GL 4.3 compute shaders and GLSL ES 3.10 (GL 4.5, or GL_ARB_ES3_1_compatibility)."""
+    if ctx.version_code < 430 and "GL_ARB_compute_shader" not in ctx.extensions:
+        return f"compute shaders (OpenGL 4.3; this context is {ctx.version_code // 100}.{ctx.version_code // 10 % 10})"
+    if ctx.version_code < 450 and "GL_ARB_ES3_1_compatibility" not in ctx.extensions:
+        return "GLSL ES 3.10 (OpenGL 4.5 or GL_ARB_ES3_1_compatibility)"
+    return None
+
+
+def compute_derivatives(ctx: moderngl.Context) -> bool:
+    """Whether compute shaders here have screen-space derivatives in 2x2 quads (GL_NV_compute_shader_derivatives,
+    used from `#version 320 es`, which needs GL_ARB_ES3_2_compatibility)."""
+    ext = ctx.extensions
+    return "GL_NV_compute_shader_derivatives" in ext and "GL_ARB_ES3_2_compatibility" in ext
+
+
 def auto_glsl_version(ctx: moderngl.Context) -> tuple[str, str]:
     """The GLSL version 'auto' picks and why: WebGL2's 300 es where possible, else 330 core."""
     if supports_es3(ctx):
@@ -203,7 +230,8 @@ def glsl_330_note(platform: str, renderer: str) -> str:
 _notes_said: set[str] = set()
 
 
-def _say_once(text: str) -> None:
+def say_once(text: str) -> None:
+    """Print a note to stderr the first time this process says it."""
     if text not in _notes_said:
         _notes_said.add(text)
         print(text, file=sys.stderr)
@@ -214,7 +242,7 @@ def choose_glsl_version(ctx: moderngl.Context, requested: str = "auto") -> str:
     if requested == "auto":
         version = auto_glsl_version(ctx)[0]
         if version == "330":
-            _say_once(glsl_330_note(sys.platform, str(ctx.info["GL_RENDERER"])))
+            say_once(glsl_330_note(sys.platform, str(ctx.info["GL_RENDERER"])))
         return version
     if requested == "300es" and not supports_es3(ctx):
         raise ContextError(
@@ -306,13 +334,18 @@ def window_context(title: str, size: tuple[int, int], *, vsync: bool = True) -> 
             f"cannot open a window: glfw could not initialise ({detail}). A window needs a display: set DISPLAY, "
             "or run under Xvfb (xvfb-run shadertoy-local run ...); for images without a window use "
             "`shadertoy-local render`")
-    glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
-    glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
     glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
     glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
     glfw.window_hint(glfw.RESIZABLE, True)
     glfw.window_hint(glfw.SCALE_TO_MONITOR, True)  # HiDPI: ask for a framebuffer in device pixels
-    window = glfw.create_window(size[0], size[1], title, None, None)
+    window = None
+    for require in CONTEXT_VERSIONS:  # the newest first: a compute pass needs 4.3+
+        glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, require // 100)
+        glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, require // 10 % 10)
+        window = glfw.create_window(size[0], size[1], title, None, None)
+        if window:
+            errors.clear()  # the versions refused before this one are not the window's problem
+            break
     if not window:
         detail = "; ".join(errors) or "no reason given"
         glfw.terminate()

@@ -1,5 +1,6 @@
 """The few OpenGL calls moderngl does not offer, through ctypes: attaching a cubemap face to a framebuffer
-(Cube A renders into cube faces) and blitting a sub-rectangle (a resized buffer keeps its bottom-left content).
+(Cube A renders into cube faces), blitting a sub-rectangle (a resized buffer keeps its bottom-left content),
+64-bit timer queries, and fences (glFenceSync) with a wait that releases the GIL (the watchdog's).
 
 The entry points come from libglvnd's libOpenGL/libGL, whose functions dispatch to the current context, so they
 work for EGL (headless) and GLX (window) contexts alike.
@@ -37,10 +38,10 @@ def _lib() -> ctypes.CDLL:
                        "install libopengl0 or libgl1 (Debian/Ubuntu)")
 
 
-def _fn(name: str, *argtypes: type) -> Any:
+def _fn(name: str, *argtypes: type, restype: Any = None) -> Any:
     f = getattr(_lib(), name)
     f.argtypes = list(argtypes)
-    f.restype = None
+    f.restype = restype
     return f
 
 
@@ -55,6 +56,19 @@ def attach_cube_face(framebuffer_glo: int, cube_glo: int, face: int) -> None:
     bind(GL_FRAMEBUFFER, framebuffer_glo)
     attach(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + face, cube_glo, 0)
     bind(GL_FRAMEBUFFER, previous.value)
+
+
+GL_WRITE_ONLY = 0x88B9
+# The sized formats of the image formats a compute pass writes (source/compute.py IMAGE_FORMATS).
+IMAGE_FORMAT_CODES = {"rgba8": 0x8058, "rgba32f": 0x8814, "rgba16f": 0x881A}
+
+
+def bind_image(unit: int, texture_glo: int, image_format: str, face: int | None = None) -> None:
+    """Bind level 0 of a 2D texture (or one face, 0-5, of a cube texture) to image unit `unit` for writing.
+    moderngl binds a cube texture with all its faces (layered); a compute pass writes one face as a 2D image."""
+    u, i = ctypes.c_uint, ctypes.c_int
+    bind = _fn("glBindImageTexture", u, u, i, ctypes.c_ubyte, i, u, u)
+    bind(unit, texture_glo, 0, 0, face or 0, GL_WRITE_ONLY, IMAGE_FORMAT_CODES[image_format])
 
 
 def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> None:
@@ -75,6 +89,40 @@ def finish() -> None:
     """glFinish through ctypes: unlike moderngl's ctx.finish(), it releases the GIL while the GPU works, so a
     watchdog thread can still act (report, save a recording, exit) during a frame that runs for seconds."""
     _fn("glFinish")()
+
+
+GL_SYNC_GPU_COMMANDS_COMPLETE = 0x9117
+GL_SYNC_FLUSH_COMMANDS_BIT = 0x1
+GL_TIMEOUT_EXPIRED = 0x911B
+
+
+@cache
+def _sync_fns() -> tuple[Any, Any, Any]:
+    """glFenceSync, glClientWaitSync, glDeleteSync, looked up once (a fence per pass: no lookups per call)."""
+    sync = ctypes.c_void_p
+    return (_fn("glFenceSync", ctypes.c_uint, ctypes.c_uint, restype=sync),
+            _fn("glClientWaitSync", sync, ctypes.c_uint, ctypes.c_uint64, restype=ctypes.c_uint),
+            _fn("glDeleteSync", sync))
+
+
+def fence() -> int:
+    """A fence after the commands submitted so far (glFenceSync); signalled once the GPU has run them all."""
+    handle = _sync_fns()[0](GL_SYNC_GPU_COMMANDS_COMPLETE, 0)
+    if not handle:
+        raise ContextError("glFenceSync failed: the GL context cannot make fences (it needs OpenGL 3.2 or ES 3.0)")
+    return int(handle)
+
+
+def fence_wait(handle: int, seconds: float) -> bool:
+    """Whether the fence has signalled, waiting up to `seconds` (0: only look) with the GIL released, as every
+    ctypes call does. A wait that fails (a fence the driver lost) counts as signalled: nothing is left to wait for."""
+    flags = GL_SYNC_FLUSH_COMMANDS_BIT if seconds > 0 else 0  # a wait must not wait on commands never submitted
+    return int(_sync_fns()[1](handle, flags, int(seconds * 1e9))) != GL_TIMEOUT_EXPIRED
+
+
+def fence_delete(handle: int) -> None:
+    """glDeleteSync: a fence is deleted once it is no longer needed (an unsignalled one is freed when it signals)."""
+    _sync_fns()[2](handle)
 
 
 GL_TIME_ELAPSED = 0x88BF

@@ -27,6 +27,8 @@ from shadertoy_local import validate
 from shadertoy_local.errors import RenderError, ShaderCompileError
 from shadertoy_local.frame import FrameState, UniformValue, wrap_time
 from shadertoy_local.gl import raw as glraw
+from shadertoy_local.gl.context import compute_derivatives
+from shadertoy_local.gl.passes import Destination, PassRunner, prepare_pass
 from shadertoy_local.gl.program import (
     SAMPLE_RATE,
     Target,
@@ -139,6 +141,10 @@ class BufferPair:
     def back_fbo(self) -> moderngl.Framebuffer:
         return self.fbos[1 - self.front_index]
 
+    def back(self) -> Destination:
+        """Where this frame's pass writes: the back texture."""
+        return Destination(self.back_fbo, self.textures[1 - self.front_index], "rgba32f", self.size)
+
     def swap(self) -> None:
         self.front_index = 1 - self.front_index
         if self.mipmaps:
@@ -195,8 +201,11 @@ class CubePair:
     def front(self) -> moderngl.TextureCube:
         return self.cubes[self.front_index]
 
-    def back_face(self, face: int) -> moderngl.Framebuffer:
-        return self.fbos[1 - self.front_index][face]
+    def back_face(self, face: int) -> Destination:
+        """Where this frame's pass writes face 0-5: a face of the back cube."""
+        size = (CUBE_SIZE, CUBE_SIZE)
+        return Destination(self.fbos[1 - self.front_index][face], self.cubes[1 - self.front_index], "rgba16f",
+                           size, face)
 
     def swap(self) -> None:
         self.front_index = 1 - self.front_index
@@ -219,8 +228,12 @@ class CubePair:
 class _CompiledPass:
     spec: Pass
     source: AssembledSource
-    program: moderngl.Program
-    vao: moderngl.VertexArray
+    program: moderngl.Program  # the fragment program: compiled for every pass (the site's contract)
+    runner: PassRunner         # how the pass runs: fragment or compute (gl/passes.py)
+
+    @property
+    def pipeline(self) -> str:
+        return self.runner.pipeline
 
 
 def _gl_sampler(ctx: moderngl.Context, sampler: Sampler) -> moderngl.Sampler:
@@ -233,6 +246,8 @@ def _gl_sampler(ctx: moderngl.Context, sampler: Sampler) -> moderngl.Sampler:
 
 
 FRAME_PASSES = ("buffer", "cubemap", "image")
+# What each frame pass writes first (the Image pass may also write rgba32f: render(target="rgba32f")).
+_IMAGE_FORMATS = {"image": "rgba8", "buffer": "rgba32f", "cubemap": "rgba16f"}
 
 
 def assemble_project(project: Project, *, glsl_version: str, include_dirs: Sequence[Path] = (),
@@ -262,28 +277,32 @@ class ProjectRenderer:
     def __init__(self, ctx: moderngl.Context, project: Project, *, glsl_version: str = "300es",
                  include_dirs: Sequence[Path] = (), keyboard: KeyboardState | None = None,
                  kinds: Sequence[str] = FRAME_PASSES, defines: Mapping[str, str] | None = None,
-                 time_wrap: float | None = None, uniform_values: Sequence[tuple[str, str]] = ()) -> None:
+                 time_wrap: float | None = None, uniform_values: Sequence[tuple[str, str]] = (),
+                 pipeline: str = "fragment") -> None:
         validate.instance("project", project, Project, " (e.g. load_project(path))")
         defines = validate.defines("defines", defines)
         kinds = tuple(kinds)
         assembled = assemble_project(project, glsl_version=glsl_version, include_dirs=include_dirs, kinds=kinds,
                                      defines=defines)
         self._build(ctx, project, assembled, kinds=kinds, keyboard=keyboard, defines=defines, time_wrap=time_wrap,
-                    uniform_values=uniform_values)
+                    uniform_values=uniform_values, pipeline=pipeline)
 
     def _build(self, ctx: moderngl.Context, project: Project, assembled: Sequence[tuple[Pass, AssembledSource]], *,
                kinds: tuple[str, ...], keyboard: KeyboardState | None, defines: dict[str, str],
                time_wrap: float | None, own_errors: bool = False,
-               uniform_values: Sequence[tuple[str, str]] = ()) -> None:
+               uniform_values: Sequence[tuple[str, str]] = (), pipeline: str = "fragment") -> None:
         """Compile already assembled passes and load the project's inputs: what every constructor shares.
 
         own_errors: a failed pass raises its own ShaderCompileError unchanged (one pass, no project to name).
-        uniform_values: `--set` (name, value text) pairs for the #iUniform controls, checked here."""
+        uniform_values: `--set` (name, value text) pairs for the #iUniform controls, checked here.
+        pipeline: "fragment", or "compute" for every pass that can have it (gl/passes.py; the context must
+        have compute: BuildOptions.for_context checks)."""
         self.ctx = ctx
         self.defines = defines
         self.time_wrap = time_wrap  # iTime is uploaded modulo this period (frame.wrap_time), if set
         self.project = project
         self.kinds = kinds
+        self.pipeline = pipeline
         self.keyboard = keyboard or KeyboardState()
         self.targets = OutputTargets(ctx)
         self._resources: list[Any] = []
@@ -313,9 +332,9 @@ class ProjectRenderer:
             except ShaderCompileError as exc:
                 failures.append(exc)
                 continue
-            vao = self.ctx.vertex_array(program, [])
-            self._resources += [vao, program]
-            compiled.append(_CompiledPass(spec, source, program, vao))
+            runner = self._runner(spec, source, program)
+            self._resources += [runner, program]  # released in order: the runner's vertex array first
+            compiled.append(_CompiledPass(spec, source, program, runner))
         if failures and own_errors and len(failures) == 1:
             raise failures[0]
         if failures:
@@ -332,6 +351,31 @@ class ProjectRenderer:
             [d for c in compiled for d in c.source.dependencies] + list(self.project.files)
             + [f.absolute() for f in self.project.input_files()]))
         return compiled
+
+    def _runner(self, spec: Pass, source: AssembledSource, program: moderngl.Program) -> PassRunner:
+        """How the pass runs under this renderer's pipeline (the Sound pass is always a fragment pass)."""
+        pipeline = self.pipeline if spec.kind in _IMAGE_FORMATS else "fragment"
+        mipmapped = [i.channel for i in spec.inputs if i.sampler is not None and i.sampler.filter == "mipmap"]
+        return prepare_pass(self.ctx, source, program, pipeline=pipeline,
+                            image_format=_IMAGE_FORMATS.get(spec.kind, "rgba8"), mipmapped=mipmapped,
+                            derivatives=pipeline == "compute" and compute_derivatives(self.ctx))
+
+    def pipelines(self) -> list[tuple[str, str, str]]:
+        """(pass name, "fragment" or "compute", why it is not compute when compute was asked for) per pass."""
+        return [(c.spec.name, c.pipeline, c.runner.reason) for c in self.passes]
+
+    def fallback_notes(self) -> list[str]:
+        """One line per pass that asked for compute and runs as a fragment pass, saying why."""
+        where = self.project.path or "project"
+        return [f"{where}: {name} pass runs in the fragment stage: {reason}"
+                for name, pipeline, reason in self.pipelines() if reason]
+
+    def set_extra_uniform(self, name: str, value: Any, *, kind: str = "image") -> None:
+        """Set a uniform beyond Shadertoy's on the passes of `kind`, on every program that runs them (draw()
+        sets only Shadertoy's, so it stays), e.g. a sub-pixel offset or a scene's values."""
+        for compiled in self.passes:
+            if compiled.spec.kind == kind:
+                compiled.runner.set_uniform(name, value)
 
     def _setup_inputs(self) -> None:
         ctx = self.ctx
@@ -427,8 +471,6 @@ class ProjectRenderer:
 
     def draw(self, state: FrameState, target: Target = "rgba8") -> moderngl.Framebuffer:
         """Render every pass of one frame; returns the image's framebuffer (no readback)."""
-        import moderngl
-
         self._ensure_buffers(state.size)
         if self.time_wrap is not None:
             state = dataclasses.replace(state, time=wrap_time(state.time, self.time_wrap))
@@ -447,30 +489,28 @@ class ProjectRenderer:
         for compiled in self.passes:
             spec = compiled.spec
             channel_res = self._bind(compiled)
+
+            def frame_uniforms(program: Any, resolution: tuple[float, float, float] | None = None) -> None:
+                set_frame_uniforms(program, state, resolution, channel_res)
+
             if spec.kind == "buffer":
                 pair = self.buffers[str(spec.output)]
-                pair.back_fbo.use()
-                self.ctx.viewport = (0, 0, *state.size)
-                set_frame_uniforms(compiled.program, state, channel_resolution=channel_res)
-                compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                compiled.runner.run(pair.back(), frame_uniforms)
                 self._pass_done(spec.name, state)
                 pair.swap()
             elif spec.kind == "cubemap":
                 assert self.cube is not None
-                set_frame_uniforms(compiled.program, state, (float(CUBE_SIZE), float(CUBE_SIZE), 1.0), channel_res)
                 for face, corners in enumerate(FACE_CORNERS):
-                    self.cube.back_face(face).use()
-                    self.ctx.viewport = (0, 0, CUBE_SIZE, CUBE_SIZE)
-                    set_uniform(compiled.program, "shadertoy_FaceCorners", [tuple(map(float, c)) for c in corners])
-                    compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                    def face_uniforms(program: Any, corners: Any = corners) -> None:
+                        frame_uniforms(program, (float(CUBE_SIZE), float(CUBE_SIZE), 1.0))
+                        set_uniform(program, "shadertoy_FaceCorners", [tuple(map(float, c)) for c in corners])
+
+                    compiled.runner.run(self.cube.back_face(face), face_uniforms)
                 self._pass_done(spec.name, state)
                 self.cube.swap()
             else:
                 out = self.targets.get(state.size, target)
-                out.use()
-                self.ctx.viewport = (0, 0, *state.size)
-                set_frame_uniforms(compiled.program, state, channel_resolution=channel_res)
-                compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+                compiled.runner.run(Destination(out, out.color_attachments[0], target, state.size), frame_uniforms)
                 self._pass_done(spec.name, state)
         self.frames_drawn += 1
         assert out is not None  # every project has an Image pass
@@ -512,7 +552,8 @@ class ProjectRenderer:
             set_uniform(program, f"iChannel{unit}", unit)
         for name, value in self.control_values().items():
             set_uniform(program, name, value)
-        compiled.vao.render(mode=moderngl.TRIANGLES, vertices=3)
+        assert compiled.pipeline == "fragment"  # _runner keeps the Sound pass a fragment pass
+        compiled.runner.vao.render(mode=moderngl.TRIANGLES, vertices=3)  # type: ignore[union-attr]
 
     def render(self, state: FrameState, target: Target = "rgba8") -> np.ndarray:
         """Render one frame and read the image back: (h, w, 4), row 0 on top."""
@@ -565,5 +606,6 @@ class ImageRenderer(ProjectRenderer):
 
     @property
     def program(self) -> moderngl.Program:
-        """The compiled program, for uniforms beyond Shadertoy's (draw sets only Shadertoy's, so they stay)."""
+        """The compiled fragment program (an ImageRenderer is always a fragment pass); set_extra_uniform sets
+        uniforms beyond Shadertoy's on it (draw sets only Shadertoy's, so they stay)."""
         return self.passes[0].program

@@ -32,7 +32,7 @@ _WHILE_TRUE = re.compile(r"\bwhile\s*\(\s*(?:true|1)\s*\)")
 _CONST_BOUND = re.compile(r"<=?\s*(\d+)\s*u?\s*$")
 
 
-def _user_lines(source: AssembledSource) -> Iterator[tuple[str, int, int]]:
+def user_lines(source: AssembledSource) -> Iterator[tuple[str, int, int]]:
     """(path, line, offset into the fragment) of each line of the fragment that comes from a user's file."""
     from shadertoy_local.source.assembly import HEADER_PATH, HOST_MAIN_PATH
 
@@ -50,7 +50,8 @@ def _user_lines(source: AssembledSource) -> Iterator[tuple[str, int, int]]:
         offset += len(text) + 1
 
 
-def _where(lines: list[tuple[str, int, int]], offset: int) -> tuple[str, int] | None:
+def where(lines: list[tuple[str, int, int]], offset: int) -> tuple[str, int] | None:
+    """The (path, line) of the user's line holding `offset` of the fragment, from user_lines(); None before any."""
     found = None
     for path, line, start in lines:
         if start > offset:
@@ -75,7 +76,7 @@ def _closing(text: str, open_index: int, opening: str, closing: str) -> int:
 def check_compile_limits(source: AssembledSource) -> None:
     """Raise ShaderCompileError (with file:line) for array constructors too long to compile in reasonable time."""
     text = blank_comments(source.fragment)
-    lines = list(_user_lines(source))
+    lines = list(user_lines(source))
     problems: list[Diagnostic] = []
     for m in _ARRAY_CONSTRUCTOR.finditer(text):
         end = _closing(text, m.end() - 1, "(", ")")
@@ -87,7 +88,7 @@ def check_compile_limits(source: AssembledSource) -> None:
             depth -= ch in ")]}"
             elements += ch == "," and depth == 0
         if elements > MAX_ARRAY_ELEMENTS:
-            where = _where(lines, m.start())
+            where = where(lines, m.start())
             path, line = where if where else (source.main_path, None)
             problems.append(Diagnostic(
                 "error", f"an array of {elements:,} elements: at most {MAX_ARRAY_ELEMENTS:,} are allowed, since "
@@ -101,7 +102,7 @@ def check_compile_limits(source: AssembledSource) -> None:
 
 def _loop_problems(source: AssembledSource) -> Iterator[tuple[str, int, str]]:
     text = blank_comments(source.fragment)
-    lines = list(_user_lines(source))
+    lines = list(user_lines(source))
     user_start = lines[0][2] if lines else len(text)
     for m in _FOR.finditer(text, user_start):
         close = _closing(text, m.end() - 1, "(", ")")
@@ -111,15 +112,15 @@ def _loop_problems(source: AssembledSource) -> Iterator[tuple[str, int, str]]:
         condition = parts[1].strip()
         bound = _CONST_BOUND.search(condition)
         if bound and int(bound[1]) > LLVMPIPE_LOOP_LIMIT:
-            yield (*(_where(lines, m.start()) or (source.main_path, 0)),
+            yield (*(where(lines, m.start()) or (source.main_path, 0)),
                    f"this loop runs up to {int(bound[1]):,} times, but llvmpipe (this renderer) ends each pixel's "
                    f"shader after {LLVMPIPE_LOOP_LIMIT:,} loop iterations in all, so here it stops early; the "
                    "site's GPU runs the full count")
         elif not condition and not _has_exit(text, close):
-            yield (*(_where(lines, m.start()) or (source.main_path, 0)), _FOREVER)
+            yield (*(where(lines, m.start()) or (source.main_path, 0)), _FOREVER)
     for m in _WHILE_TRUE.finditer(text, user_start):
         if not _has_exit(text, m.end() - 1):
-            yield (*(_where(lines, m.start()) or (source.main_path, 0)), _FOREVER)
+            yield (*(where(lines, m.start()) or (source.main_path, 0)), _FOREVER)
 
 
 _FOREVER = ("this loop has no exit (no break or return), but llvmpipe (this renderer) ends each pixel's shader after "

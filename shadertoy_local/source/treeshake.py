@@ -540,6 +540,21 @@ def shake_report(text: str, roots: Iterable[str], *, keep_defined: Iterable[str]
     return ShakeResult(_join(text, items, kept), tuple(removed), None, frozenset(used - defined - _KEYWORDS))
 
 
+def identifiers(text: str) -> list[tuple[str, int]]:
+    """Every identifier of `text` outside comments, with its offset, in order: in code and in preprocessor lines
+    alike (a macro's body counts), the tails of numbers (`1e5`) left out. A stage check that must not be fooled
+    by comments, and a rename that must reach macro bodies, both read the text through this."""
+    blanked, blocks = blank_comments_and_blocks(text)
+    found: list[tuple[str, int]] = []
+    for t in _tokens(blanked, blocks):
+        if t.kind == "id":
+            found.append((t.text, t.start))
+        elif t.kind == "dir":
+            found += [(m.group(), t.start + m.start()) for m in _IDENT.finditer(t.text)
+                      if not _is_number_tail(t.text, m.start())]
+    return found
+
+
 def defined_names(text: str) -> frozenset[str]:
     """The names `text` defines at its top level (functions, globals, structs, macros); empty when it cannot be
     parsed, so a caller passing them as keep_defined drops nothing."""
