@@ -1056,9 +1056,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from shadertoy_local.gl.context import describe, open_headless
-
-    from shadertoy_local.gl.context import compute_derivatives, compute_missing
+    from shadertoy_local.gl.context import compute_derivatives, compute_missing, describe, open_headless
     from shadertoy_local.gl.pipeline import auto_choice
 
     opened = open_headless()
@@ -1066,7 +1064,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
         print(line)
     missing = compute_missing(opened.ctx)
     print(f"compute passes: {'yes' if missing is None else 'no: this context has no ' + missing}")
-    print(f"compute derivatives (GL_NV_compute_shader_derivatives): {'yes' if compute_derivatives(opened.ctx) else 'no'}")
+    derivatives = "yes" if compute_derivatives(opened.ctx) else "no"
+    print(f"compute derivatives (GL_NV_compute_shader_derivatives): {derivatives}")
     print(auto_choice(opened.ctx).line())  # measured now if this GPU and driver were never measured
     return EXIT_OK
 

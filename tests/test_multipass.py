@@ -1,5 +1,5 @@
 """Whole programs on the CPU renderer: buffer read rules, reset, resize, samplers, keyboard, Cube A, volumes,
-channel resolutions and Common, read back from RGBA32F targets."""
+channel resolutions and Common, read back from RGBA32F targets; each under the fragment and the compute pipeline."""
 
 from __future__ import annotations
 
@@ -24,12 +24,17 @@ def fetch(channel: int) -> str:
     return f"texelFetch(iChannel{channel}, ivec2(p), 0)"
 
 
-@pytest.fixture
-def renderers(ctx):
+@pytest.fixture(params=["fragment", "compute"])
+def renderers(ctx, request):
+    """Every test here runs under both pipelines (docs/pipelines.md): the same values either way. Under compute,
+    a pass runs as a compute shader unless it says why it cannot."""
     made: list[ProjectRenderer] = []
 
     def make(project: Project, **kw) -> ProjectRenderer:
+        kw.setdefault("pipeline", request.param)
         r = ProjectRenderer(ctx, project, **kw)
+        for name, pipeline, reason in r.pipelines():
+            assert pipeline == request.param or (reason and request.param == "compute"), (name, pipeline, reason)
         made.append(r)
         return r
 

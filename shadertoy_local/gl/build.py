@@ -159,9 +159,8 @@ def build_renderer(ctx: moderngl.Context, project: Project, options: BuildOption
 
     `kinds` picks the passes (default: the frame's buffers, Cube A and Image; ("sound",) for the Sound pass);
     `keyboard` shares a keyboard state with the driver (the window)."""
-    from shadertoy_local.gl.renderer import FRAME_PASSES, ProjectRenderer
-
     from shadertoy_local.gl.context import say_once
+    from shadertoy_local.gl.renderer import FRAME_PASSES, ProjectRenderer
 
     options = (options or BuildOptions()).for_context(ctx)
     renderer = ProjectRenderer(ctx, project, glsl_version=options.glsl_version, include_dirs=options.include_dirs,

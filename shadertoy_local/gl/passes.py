@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 from shadertoy_local.gl import raw as glraw
 from shadertoy_local.gl.program import set_uniform
-from shadertoy_local.source.diagnostics import map_diagnostics, parse_log
 from shadertoy_local.source.compute import LOCAL_SIZE, compute_blockers, compute_text, needs_derivatives
+from shadertoy_local.source.diagnostics import map_diagnostics, parse_log
 
 if TYPE_CHECKING:
     import moderngl

@@ -56,7 +56,11 @@ vec3 normalC(vec3 p) {
 }
 float shadowC(vec3 o, vec3 d) {
     float k = 1.0, t = 0.02;
-    for (int i = 0; i < 64 && t < 20.0; i++) { float h = mapC(o + d * t); k = min(k, 8.0 * h / t); t += clamp(h, 0.01, 0.5); }
+    for (int i = 0; i < 64 && t < 20.0; i++) {
+        float h = mapC(o + d * t);
+        k = min(k, 8.0 * h / t);
+        t += clamp(h, 0.01, 0.5);
+    }
     return clamp(k, 0.0, 1.0);
 }
 void mainImage(out vec4 fragColor, in vec2 fragCoord) {

@@ -50,8 +50,8 @@ def size_limit(ctx: moderngl.Context) -> int:
                    info.get("GL_MAX_RENDERBUFFER_SIZE", 1 << 30)))
 
 
-def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
-    """Set a uniform by name if the program uses it (an optimised-out uniform is not an error).
+def set_uniform(program: moderngl.Program | moderngl.ComputeShader, name: str, value: Any) -> None:
+    """Set a uniform by name if the program (or compute shader) uses it (an optimised-out uniform is not an error).
 
     Arrays (lists) are written as float32 (int32 for int arrays), shortened to the length the driver kept.
     """
@@ -68,7 +68,7 @@ def set_uniform(program: moderngl.Program, name: str, value: Any) -> None:
         uniform.value = value
 
 
-def set_frame_uniforms(program: moderngl.Program, state: FrameState,
+def set_frame_uniforms(program: moderngl.Program | moderngl.ComputeShader, state: FrameState,
                        resolution: tuple[float, float, float] | None = None,
                        channel_resolution: list[tuple[float, float, float]] | None = None) -> None:
     """The Shadertoy uniforms of one frame; iResolution defaults to the frame's size."""

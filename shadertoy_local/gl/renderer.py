@@ -259,6 +259,20 @@ def assemble_project(project: Project, *, glsl_version: str, include_dirs: Seque
             for p in project.passes if p.kind in kinds]
 
 
+def _frame_uniforms(state: FrameState, channel_res: list[tuple[float, float, float]],
+                    face_corners: Sequence[Sequence[int]] | None = None) -> Callable[[Any], None]:
+    """What sets a pass's uniforms on the program about to run it: the frame's, and for a face of Cube A its size
+    as iResolution and its corners."""
+    def set_all(program: Any) -> None:
+        if face_corners is None:
+            set_frame_uniforms(program, state, channel_resolution=channel_res)
+        else:
+            set_frame_uniforms(program, state, (float(CUBE_SIZE), float(CUBE_SIZE), 1.0), channel_res)
+            set_uniform(program, "shadertoy_FaceCorners", [tuple(map(float, c)) for c in face_corners])
+
+    return set_all
+
+
 class ProjectRenderer:
     """Renders frames of a whole project; the driver supplies FrameStates and the keyboard state.
 
@@ -489,28 +503,21 @@ class ProjectRenderer:
         for compiled in self.passes:
             spec = compiled.spec
             channel_res = self._bind(compiled)
-
-            def frame_uniforms(program: Any, resolution: tuple[float, float, float] | None = None) -> None:
-                set_frame_uniforms(program, state, resolution, channel_res)
-
             if spec.kind == "buffer":
                 pair = self.buffers[str(spec.output)]
-                compiled.runner.run(pair.back(), frame_uniforms)
+                compiled.runner.run(pair.back(), _frame_uniforms(state, channel_res))
                 self._pass_done(spec.name, state)
                 pair.swap()
             elif spec.kind == "cubemap":
                 assert self.cube is not None
                 for face, corners in enumerate(FACE_CORNERS):
-                    def face_uniforms(program: Any, corners: Any = corners) -> None:
-                        frame_uniforms(program, (float(CUBE_SIZE), float(CUBE_SIZE), 1.0))
-                        set_uniform(program, "shadertoy_FaceCorners", [tuple(map(float, c)) for c in corners])
-
-                    compiled.runner.run(self.cube.back_face(face), face_uniforms)
+                    compiled.runner.run(self.cube.back_face(face), _frame_uniforms(state, channel_res, corners))
                 self._pass_done(spec.name, state)
                 self.cube.swap()
             else:
                 out = self.targets.get(state.size, target)
-                compiled.runner.run(Destination(out, out.color_attachments[0], target, state.size), frame_uniforms)
+                compiled.runner.run(Destination(out, out.color_attachments[0], target, state.size),
+                                    _frame_uniforms(state, channel_res))
                 self._pass_done(spec.name, state)
         self.frames_drawn += 1
         assert out is not None  # every project has an Image pass

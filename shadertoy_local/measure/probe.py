@@ -36,7 +36,6 @@ from shadertoy_local.errors import ProjectError
 from shadertoy_local.frame import FrameState
 from shadertoy_local.gl.build import BuildOptions, build_renderer, load
 from shadertoy_local.gl.context import headless_context
-from shadertoy_local.gl.program import set_uniform
 from shadertoy_local.output.headless import render, run_to_frame
 from shadertoy_local.project.model import Project
 from shadertoy_local.source.assembly import ShaderSource
@@ -108,10 +107,9 @@ def supersampled_color(shader: str | os.PathLike[str] | ShaderSource | Project, 
     try:
         renderer = build_renderer(gl, project, options)
         try:
-            program = next(p.program for p in renderer.passes if p.spec.kind == "image")
             total = np.zeros((state.size[1], state.size[0], 3), np.float64)
             for offset in offsets:
-                set_uniform(program, SUBPIXEL_UNIFORM, offset)  # draw() sets only Shadertoy's uniforms: it stays
+                renderer.set_extra_uniform(SUBPIXEL_UNIFORM, offset)  # draw() sets only Shadertoy's: it stays
                 last = run_to_frame(renderer, frame=state.frame, size=state.size, fps=state.frame_rate,
                                     time=state.time, mouse=state.mouse, date=state.date, target="rgba32f")
                 total += renderer.read(last.size, "rgba32f")[..., :3]

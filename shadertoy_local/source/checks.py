@@ -88,8 +88,8 @@ def check_compile_limits(source: AssembledSource) -> None:
             depth -= ch in ")]}"
             elements += ch == "," and depth == 0
         if elements > MAX_ARRAY_ELEMENTS:
-            where = where(lines, m.start())
-            path, line = where if where else (source.main_path, None)
+            found = where(lines, m.start())
+            path, line = found if found else (source.main_path, None)
             problems.append(Diagnostic(
                 "error", f"an array of {elements:,} elements: at most {MAX_ARRAY_ELEMENTS:,} are allowed, since "
                 f"the GL compiler's time grows with the square of the length (4,000 take about 7 s on llvmpipe, "

@@ -6,6 +6,9 @@
 Goldens live beside the test in `__snapshots__/<test module>/<name>.png` (name: the test's name, then `_2`, `_3`
 for further calls in the same test). The call builds the project as every command does (shadertoy_local.gl.build):
 `include_dirs=`, `defines=`, `time_wrap=`, `glsl_version=`, or one `options=BuildOptions(...)`.
+The pipeline (fragment, compute or auto; docs/pipelines.md), in order of precedence: the call's `pipeline=`, a
+`pipeline` other than "auto" in its `options=`, `@pytest.mark.shader_snapshot(pipeline=...)`, the ini key
+`shader_snapshot_pipeline` (default auto). Goldens hold under each: both pipelines give the same image.
 `pytest --shader-snapshot-update` writes them. Thresholds, in order of
 precedence: the call's arguments, a `@pytest.mark.shader_snapshot(tolerance=..., max_fraction=..., min_psnr=...)`
 marker, the ini keys `shader_snapshot_tolerance`, `shader_snapshot_max_fraction`, `shader_snapshot_min_psnr`.
@@ -18,6 +21,7 @@ PATH with the worker id before the suffix).
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import io
 import re
@@ -51,11 +55,12 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addini("shader_snapshot_max_fraction", "largest share of pixels beyond the tolerance",
                   default=str(DEFAULT_MAX_FRACTION))
     parser.addini("shader_snapshot_min_psnr", "smallest PSNR in dB (empty: no floor)", default="")
+    parser.addini("shader_snapshot_pipeline", "how passes run: auto, fragment or compute", default="auto")
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    config.addinivalue_line("markers", "shader_snapshot(tolerance=None, max_fraction=None, min_psnr=None): "
-                                       "thresholds of the test's shader snapshots")
+    config.addinivalue_line("markers", "shader_snapshot(tolerance=None, max_fraction=None, min_psnr=None, "
+                                       "pipeline=None): thresholds and pipeline of the test's shader snapshots")
     config.stash[_RESULTS_KEY] = []
     config.stash[_WRITTEN_KEY] = []
 
@@ -89,6 +94,19 @@ def _thresholds(request: pytest.FixtureRequest, tolerance: int | None) -> tuple[
     return tol, frac, psnr
 
 
+def _pipeline(request: pytest.FixtureRequest, given: str | None, in_options: str) -> str:
+    """The snapshot's pipeline: the call's, else its options' (when not auto), the marker's, the ini key's."""
+    from shadertoy_local.gl.pipeline import PIPELINE_CHOICES
+
+    marker = request.node.get_closest_marker("shader_snapshot")
+    ini = str(request.config.getini("shader_snapshot_pipeline")).strip() or "auto"
+    chosen = given or (in_options if in_options != "auto" else None) or \
+        (marker.kwargs.get("pipeline") if marker else None) or ini
+    if chosen not in PIPELINE_CHOICES:
+        raise pytest.UsageError(f"shader snapshot pipeline {chosen!r}: expected one of {', '.join(PIPELINE_CHOICES)}")
+    return str(chosen)
+
+
 def _golden_path(request: pytest.FixtureRequest, name: str) -> Path:
     module = Path(str(request.node.path))
     return module.parent / "__snapshots__" / module.stem / f"{name}.png"
@@ -116,7 +134,7 @@ def shader_snapshot(request: pytest.FixtureRequest) -> Any:
                  date: tuple[float, float, float, float] | None = None, keys: str | KeyTimeline | None = None,
                  name: str | None = None, tolerance: int | None = None, include_dirs: Any = (),
                  defines: dict[str, str] | None = None, time_wrap: float | None = None, glsl_version: str = "auto",
-                 options: BuildOptions | None = None) -> None:
+                 options: BuildOptions | None = None, pipeline: str | None = None) -> None:
         __tracebackhide__ = True
         counter[0] += 1
         label = _safe(name or (request.node.name if counter[0] == 1 else f"{request.node.name}_{counter[0]}"))
@@ -129,6 +147,7 @@ def shader_snapshot(request: pytest.FixtureRequest) -> Any:
         elif tuple(include_dirs) or defines or time_wrap is not None or glsl_version != "auto":
             raise UsageError("shader_snapshot: give options= or include_dirs/defines/time_wrap/glsl_version, not both "
                              "(put them in the BuildOptions)")
+        options = dataclasses.replace(options, pipeline=_pipeline(request, pipeline, options.pipeline))
         options = options.for_context(ctx)
         glsl = options.glsl_version
         timeline = KeyTimeline.parse(keys) if isinstance(keys, str) else keys
@@ -138,7 +157,7 @@ def shader_snapshot(request: pytest.FixtureRequest) -> Any:
         renderer_name = str(ctx.info["GL_RENDERER"])
         golden = _golden_path(request, label)
         meta = {"renderer": renderer_name, "glsl_version": glsl, "size": f"{size[0]}x{size[1]}", "time": repr(time),
-                "frame": str(frame), "tool_version": __version__}
+                "frame": str(frame), "pipeline": options.pipeline, "tool_version": __version__}
         if config.getoption("shader_snapshot_update"):
             write_golden(golden, actual, meta)
             config.stash[_WRITTEN_KEY].append(golden)
