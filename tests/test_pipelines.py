@@ -132,11 +132,27 @@ def test_keyboard_and_a_texture_without_mipmaps(ctx, tmp_path):
 
 
 # ---- what keeps a pass in the fragment stage ----------------------------------------------------------------------
+def test_derivatives_run_in_quads_or_fall_back(ctx, tmp_path):
+    """With GL_NV_compute_shader_derivatives (NVIDIA) dFdx, dFdy, fwidth and a mipmapped texture() run as compute and
+    give the fragment stage's values bit for bit; without it (llvmpipe) the pass stays a fragment pass, saying why."""
+    rng = np.random.default_rng(5)
+    Image.fromarray(rng.integers(0, 256, (64, 64, 3), dtype=np.uint8)).save(tmp_path / "n.png")
+    code = ("void mainImage(out vec4 c, in vec2 p) {\n    float f = sin(p.x * p.y * 0.01);\n"
+            "    c = vec4(dFdx(f), dFdy(f), fwidth(f), 0.0) + texture(iChannel0, p / iResolution.xy * 3.7) * 0.5;\n}")
+    project = image_project(code, [Input.texture(0, tmp_path / "n.png", Sampler("mipmap", "repeat", True))],
+                            name="d.glsl")
+    images, used = render_both(ctx, project, size=(30, 18), target="rgba32f")
+    (_, pipeline, why), = used
+    if compute_derivatives(ctx):
+        assert pipeline == "compute", why
+    else:
+        assert pipeline == "fragment" and "screen-space derivatives (dFdx) at d.glsl:3; " in why, why
+    assert_same(images, exact=True)
+
+
 @pytest.mark.parametrize(("body", "reason"), [
-    ("c = vec4(dFdx(p.x));", "screen-space derivatives (dFdx"),
-    ("c = vec4(fwidth(p.x));", "fwidth"),
     ("if (p.x < 3.0) discard; c = vec4(1.0);", "discard"),
-    ("c = vec4(gl_FrontFacing ? 1.0 : 0.0);", "gl_FrontFacing, which only the fragment stage has"),
+    ("c = vec4(gl_FrontFacing ? 1.0 : 0.0);", "gl_FrontFacing, which only the fragment stage has, at pass.glsl:2"),
     ("c = vec4(1.0); gl_FragDepth = 0.5;", "gl_FragDepth"),
 ])
 def test_fallback_reasons_name_the_line(ctx, body, reason):
@@ -144,7 +160,7 @@ def test_fallback_reasons_name_the_line(ctx, body, reason):
     r = ProjectRenderer(ctx, image_project(code, name="pass.glsl"), pipeline="compute")
     try:
         (name, pipeline, why), = r.pipelines()
-        assert pipeline == "fragment" and reason in why and "pass.glsl:2" in why, why
+        assert pipeline == "fragment" and reason in why and "at pass.glsl:2" in why, why
         assert r.fallback_notes() == [f"project: Image pass runs in the fragment stage: {why}"]
     finally:
         r.release()
@@ -157,7 +173,7 @@ def test_a_macro_body_counts_and_a_comment_does_not():
     macro = assemble_image_pass(ShaderSource("#define EDGE(x) fwidth(x)\n#define KILL discard\n"
                                              "void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }", "m.glsl"))
     reasons = compute_blockers(macro)
-    assert any("fwidth" in r and "m.glsl:1" in r for r in reasons) and any("discard" in r for r in reasons)
+    assert any("(fwidth) at m.glsl:1" in r for r in reasons) and any("discard" in r for r in reasons)
     pasted = assemble_image_pass(ShaderSource("#define D(a) dF##a\nvoid mainImage(out vec4 c, in vec2 p) "
                                               "{ c = vec4(1.0); }"))
     assert any("token pasting" in r for r in compute_blockers(pasted))
@@ -167,7 +183,7 @@ def test_implicit_lod_lookups_stay_only_with_mipmaps():
     src = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = texture(iChannel0, p); }"))
     assert compute_blockers(src) == ()
     (reason,) = compute_blockers(src, mipmapped=[0])
-    assert "texture() with an implicit level of detail" in reason and "iChannel0 has mipmaps" in reason
+    assert reason.startswith("texture() with an implicit level of detail at <string>:1 (iChannel0 has mipmaps")
     assert compute_blockers(src, mipmapped=[0], derivatives=True) == ()
     lod = assemble_image_pass(ShaderSource("void mainImage(out vec4 c, in vec2 p) { c = textureLod(iChannel0, p, "
                                            "2.0); }"))
@@ -268,8 +284,7 @@ def test_fallback_notes_are_said_by_build_renderer(ctx, capsys):
     if compute_derivatives(ctx):  # the driver has derivatives in compute: nothing falls back
         assert "said.glsl" not in err
     else:
-        assert "Image pass runs in the fragment stage: screen-space derivatives (fwidth" in err
-        assert "(said.glsl:1)" in err
+        assert "Image pass runs in the fragment stage: screen-space derivatives (fwidth) at said.glsl:1" in err
 
 
 def test_extra_uniforms_reach_every_compute_shader_of_the_pass(ctx):

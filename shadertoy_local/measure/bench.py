@@ -98,6 +98,7 @@ class BenchResult:
     nonfinite_pixels: int
     flat: bool
     time_wrap: float | None = None  # iTime was uploaded modulo this period (--time-wrap), if set
+    pipelines: tuple[str, ...] = ()  # how each pass ran: "Image: compute", "Buffer A: fragment (discard at ...)"
 
     @property
     def gpu_ms(self) -> Stats:
@@ -126,6 +127,7 @@ class BenchResult:
             "host_ms_median": round(host.median, 6), "host_ms_p95": round(host.p95, 6),
             "host_ms_min": round(host.min, 6),
             "nonfinite_pixels": self.nonfinite_pixels, "flat": self.flat, "time_wrap": self.time_wrap,
+            "pipelines": list(self.pipelines),
         }
 
 
@@ -138,8 +140,8 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
     `options` (a BuildOptions: include dirs, defines, GLSL version, time wrap, media policy) replaces the
     `defines`, `glsl_version` and `include_dirs` keywords; give one or the other.
 
-    `watchdog` (entered; the CLI passes one with its --frame-timeout) waits for the GPU after each pass, so a
-    frame over its limit or an unanswered signal ends the process with a message.
+    `watchdog` (entered; the CLI passes one with its --frame-timeout) fences each pass and waits for them at the
+    end of each frame, so a frame over its limit or an unanswered signal ends the process with a message.
 
     Example:
         >>> from shadertoy_local import headless_context
@@ -179,6 +181,8 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
             t0 = _time.perf_counter()
             with query:
                 renderer.draw(state, "rgba8")
+            if watchdog is not None:
+                watchdog.wait()  # ctx.finish() waits holding the GIL: the watchdog's wait comes first
             ctx.finish()
             elapsed_ms = (_time.perf_counter() - t0) * 1e3
             if k == 0:
@@ -189,6 +193,8 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
             renderer.keyboard.end_frame()
         # The check, once and outside the timing: one more frame into a float target, read back.
         renderer.draw(FrameState(size=size, time=time, frame=warmup + frames), "rgba32f")
+        if watchdog is not None:
+            watchdog.wait()
         image = renderer.read(size, "rgba32f")
     finally:
         query.release()
@@ -204,7 +210,9 @@ def bench(ctx: moderngl.Context, project: Project | str | os.PathLike[str], *, s
         passes=len(renderer.passes),
         shader_disk_cache=shader_disk_cache(), compile_ms=compile_ms, first_frame_ms=first_frame_ms,
         gpu_samples_ms=tuple(gpu_ms), host_samples_ms=tuple(host_ms),
-        nonfinite_pixels=int((~finite).sum()), flat=flat, time_wrap=options.time_wrap)
+        nonfinite_pixels=int((~finite).sum()), flat=flat, time_wrap=options.time_wrap,
+        pipelines=tuple(f"{name}: {pipeline}" + (f" ({why})" if why else "")
+                        for name, pipeline, why in renderer.pipelines()))
 
 
 def format_table(result: BenchResult) -> str:
@@ -220,6 +228,7 @@ def format_table(result: BenchResult) -> str:
     lines = [
         f"project   {r.project}" + (f"  {defines}" if defines else ""),
         f"renderer  {r.renderer} | {r.version} | GLSL {r.glsl_version}",
+        f"pipeline  {'; '.join(r.pipelines)}",
         f"size      {r.size[0]}x{r.size[1]}, {r.frames} frames after {r.warmup} warm-up, "
         f"iTime {r.time:g} fixed" + (f" (uploaded modulo {r.time_wrap:g})" if r.time_wrap else "")
         + f", iFrame {r.warmup}..{r.warmup + r.frames - 1}",

@@ -94,22 +94,23 @@ def compute_blockers(source: AssembledSource, *, mipmapped: Iterable[int] = (),
     mip = sorted(set(mipmapped))
     found: dict[str, str] = {}
 
-    def note(key: str, text: str, offset: int) -> None:
+    def note(key: str, what: str, offset: int, why: str = "") -> None:
         if key not in found:
             path, line = where(lines, offset) or (source.main_path, 0)
-            found[key] = f"{text} ({path}:{line})"
+            found[key] = f"{what} at {path}:{line}{why}"
 
     for name, offset in identifiers(code):
         if name in DERIVATIVES and not derivatives:
-            note("derivatives", f"screen-space derivatives ({name}; this driver has no {DERIVATIVE_EXTENSION})",
-                 offset)
+            note("derivatives", f"screen-space derivatives ({name})", offset,
+                 f"; this driver has no {DERIVATIVE_EXTENSION}")
         elif name in IMPLICIT_LOD_LOOKUPS and mip and not derivatives:
             channels = ", ".join(f"iChannel{c}" for c in mip)
-            note("lod", f"{name}() with an implicit level of detail, and {channels} has mipmaps", offset)
+            note("lod", f"{name}() with an implicit level of detail", offset,
+                 f" ({channels} has mipmaps; this driver has no {DERIVATIVE_EXTENSION})")
         elif name == "discard":
-            note(name, "discard", offset)
+            note(name, name, offset)
         elif name.startswith("gl_") and name not in _BOTH_STAGES and not name.startswith("gl_Max"):
-            note(name, f"{name}, which only the fragment stage has", offset)
+            note(name, f"{name}, which only the fragment stage has,", offset)
     paste = blank_comments(code).find("##")
     if paste >= 0:
         note("##", "token pasting (##), which could form any of these names", paste)
