@@ -23,6 +23,15 @@ def session_ctx():
     ctx.release()
 
 
+@pytest.fixture(scope="session", autouse=True)
+def pipeline_measured(session_ctx) -> None:
+    """`auto` measured once, before any test: the process that measures says so on stderr, and no test's command
+    should be that process by chance of the order the tests run in."""
+    from shadertoy_local.gl.pipeline import auto_choice
+
+    auto_choice(session_ctx)
+
+
 @pytest.fixture
 def ctx(session_ctx) -> Iterator:
     """The session context; fails the test if it leaves a GL error behind."""

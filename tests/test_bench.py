@@ -34,7 +34,7 @@ HEAVY_OVER_TRIVIAL_MIN = 10.0
 FIELDS = {"project", "renderer", "vendor", "version", "glsl_version", "cpu_renderer", "size", "width", "height",
           "frames", "warmup", "time", "defines", "passes", "shader_disk_cache", "compile_ms", "first_frame_ms",
           "gpu_ms_median", "gpu_ms_p95", "gpu_ms_min", "host_ms_median", "host_ms_p95", "host_ms_min",
-          "nonfinite_pixels", "flat", "time_wrap"}
+          "nonfinite_pixels", "flat", "time_wrap", "pipelines"}
 
 
 @pytest.fixture
@@ -73,6 +73,7 @@ def test_json_from_a_real_process_has_every_field(loop_shader, ctx):
     assert (result["size"], result["width"], result["height"]) == ("64x36", 64, 36)
     assert (result["frames"], result["warmup"], result["time"]) == (5, 2, 2.5)
     assert result["defines"] == {"N": "3"} and result["passes"] == 1
+    assert result["pipelines"][0].startswith("Image: ")
     assert result["project"] == str(loop_shader)
     assert result["cpu_renderer"] == ("llvmpipe" in result["renderer"])
     assert result["compile_ms"] > 0 and result["first_frame_ms"] > 0

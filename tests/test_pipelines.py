@@ -335,10 +335,43 @@ def test_a_broken_or_unwritable_cache_is_measured_again(ctx, tmp_path, monkeypat
     assert "cannot write the pipeline cache" in capsys.readouterr().err
 
 
+def test_a_calibration_that_cannot_run_keeps_the_fragment_stage(ctx, tmp_path, monkeypatch):
+    from shadertoy_local.errors import RenderError
+
+    def refused(ctx):
+        raise RenderError("its compute shader does not compile on this driver: x.glsl:1: error: nope")
+
+    monkeypatch.setattr(pipeline_module, "measure_pipelines", refused)
+    choice = auto_choice(ctx, cache_dir=tmp_path)
+    assert choice.pipeline == "fragment" and "did not run under both pipelines here: its compute" in choice.reason
+    assert not (tmp_path / CACHE_FILE).exists()
+
+
+def test_no_compute_without_glsl_es(ctx):
+    """A context with compute shaders but without ES 3.0 compatibility cannot compile the compute text."""
+    no_es = SimpleNamespace(version_code=330, extensions={"GL_ARB_compute_shader", "GL_ARB_ES3_1_compatibility"},
+                            info=ctx.info)
+    assert "GLSL ES 3.10" in compute_missing(no_es)
+
+
 def test_auto_never_picks_a_pipeline_that_changes_the_image(ctx, tmp_path, monkeypatch):
     monkeypatch.setattr(pipeline_module, "measure_pipelines", lambda ctx: (50.0, 1.0, False))
     choice = auto_choice(ctx, cache_dir=tmp_path)
     assert choice.pipeline == "fragment" and "changed the calibration image" in choice.reason
+
+
+def test_auto_says_its_measurement_once_and_logs_its_choice(ctx, tmp_path, monkeypatch, capsys, caplog):
+    import logging
+
+    monkeypatch.setenv("SHADERTOY_LOCAL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(pipeline_module, "_logged", set())
+    with caplog.at_level(logging.INFO, logger="shadertoy_local"):
+        first = resolve_pipeline(ctx, "auto")
+        assert "measured once for this GPU and driver, cached in" in capsys.readouterr().err
+        assert resolve_pipeline(ctx, "auto") == first
+        assert capsys.readouterr().err == ""  # read from the cache: nothing on stderr
+    logged = [r.getMessage() for r in caplog.records if r.name == "shadertoy_local"]
+    assert len(logged) == 1 and logged[0].startswith(f"pipeline (auto): {first} (")
 
 
 def test_info_prints_the_choice(tmp_path):

@@ -193,12 +193,22 @@ def supports_es3(ctx: moderngl.Context) -> bool:
     return ctx.version_code >= 430 or "GL_ARB_ES3_compatibility" in ctx.extensions
 
 
+# Software rasterisers (the CPU is the GPU): their timer queries under-report, and moderngl's calls there wait for
+# earlier passes themselves (the watchdog waits for each pass on them).
+CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "swiftshader", "lavapipe")
+
+
+def is_cpu_renderer(gl_renderer: str) -> bool:
+    """Whether a GL_RENDERER string names a software rasteriser (CPU_RENDERERS)."""
+    return any(name in gl_renderer.lower() for name in CPU_RENDERERS)
+
+
 def compute_missing(ctx: moderngl.Context) -> str | None:
     """What this context lacks to run a pass as a compute shader (`#version 310 es`), or None when it has it:
     GL 4.3 compute shaders and GLSL ES 3.10 (GL 4.5, or GL_ARB_ES3_1_compatibility)."""
     if ctx.version_code < 430 and "GL_ARB_compute_shader" not in ctx.extensions:
         return f"compute shaders (OpenGL 4.3; this context is {ctx.version_code // 100}.{ctx.version_code // 10 % 10})"
-    if ctx.version_code < 450 and "GL_ARB_ES3_1_compatibility" not in ctx.extensions:
+    if not supports_es3(ctx) or ctx.version_code < 450 and "GL_ARB_ES3_1_compatibility" not in ctx.extensions:
         return "GLSL ES 3.10 (OpenGL 4.5 or GL_ARB_ES3_1_compatibility)"
     return None
 

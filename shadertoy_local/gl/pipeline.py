@@ -9,13 +9,16 @@
   when it is at least SPEEDUP_NEEDED times faster and its image equals the fragment image (IMAGE_TOLERANCE).
   A GPU that runs pixel shaders on a few of its units gains 10-30x; a CPU renderer (llvmpipe) gains nothing and
   keeps the fragment stage. The result is cached per vendor, renderer and driver version (GL_VERSION carries the
-  driver's) in `pipeline.json` of the user's cache folder (environment.user_cache_dir), printed by
-  `shadertoy-local info` and said once per process. docs/pipelines.md tells the whole story.
+  driver's) in `pipeline.json` of the user's cache folder (environment.user_cache_dir) and printed by
+  `shadertoy-local info`. Each process logs the choice once (the `shadertoy_local` logger, level INFO); the run
+  that measures also says it on stderr, once: a command's own output stays its own on every later run.
+  docs/pipelines.md tells the whole story.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import os
 import tempfile
 import time
@@ -27,10 +30,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from shadertoy_local.environment import user_cache_dir
-from shadertoy_local.errors import ContextError
+from shadertoy_local.errors import ContextError, RenderError, ShadertoyLocalError
 
 if TYPE_CHECKING:
     import moderngl
+
+_log = logging.getLogger("shadertoy_local")
+_logged: set[str] = set()   # the choices this process has logged: once each
 
 PIPELINE_CHOICES = ("auto", "fragment", "compute")
 CACHE_FILE = "pipeline.json"
@@ -93,6 +99,7 @@ class PipelineChoice:
     images_equal: bool | None = None
     measured: str = ""           # when (UTC, ISO 8601); "" when nothing was measured
     cache: str = ""              # the cache file it came from or went to; "" when not cached
+    fresh: bool = False          # measured by this call (not read from the cache)
 
     def line(self) -> str:
         """One line for `info`: the choice, why, and where it is cached."""
@@ -104,8 +111,7 @@ class PipelineChoice:
         if self.fragment_ms is None or self.compute_ms is None:
             return f"pipeline auto: {self.pipeline} ({self.reason})"
         speed = self.fragment_ms / self.compute_ms if self.compute_ms > 0 else float("inf")
-        return (f"pipeline auto: {self.pipeline} (compute measured {speed:.2f}x the fragment stage's speed here; "
-                "`shadertoy-local info` says more)")
+        return f"pipeline auto: {self.pipeline} (compute measured {speed:.2f}x the fragment stage's speed here)"
 
 
 def resolve_pipeline(ctx: moderngl.Context, requested: str) -> str:
@@ -123,7 +129,12 @@ def resolve_pipeline(ctx: moderngl.Context, requested: str) -> str:
                                "use --pipeline fragment or auto")
         return "compute"
     choice = auto_choice(ctx)
-    say_once(f"shadertoy-local: {choice.note()}")
+    if choice.renderer not in _logged:
+        _logged.add(choice.renderer)
+        _log.info(choice.line())
+    if choice.fresh:
+        where = f", cached in {choice.cache}" if choice.cache else ""
+        say_once(f"shadertoy-local: note: {choice.note()}; measured once for this GPU and driver{where}")
     return choice.pipeline
 
 
@@ -143,12 +154,17 @@ def auto_choice(ctx: moderngl.Context, *, cache_dir: Path | None = None, measure
         return PipelineChoice(**{**cached, "cache": str(path)})
     if not measure:
         return PipelineChoice("fragment", "not measured yet on this GPU and driver", renderer)
-    frag_ms, comp_ms, equal = measure_pipelines(ctx)
+    try:
+        frag_ms, comp_ms, equal = measure_pipelines(ctx)
+    except ShadertoyLocalError as exc:  # not cached: a later run (another driver state) measures again
+        why = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return PipelineChoice("fragment", f"the calibration program did not run under both pipelines here: {why}",
+                              renderer)
     pipeline, reason = decide(frag_ms, comp_ms, equal)
     choice = PipelineChoice(pipeline, reason, renderer, frag_ms, comp_ms, equal,
                             datetime.now(timezone.utc).isoformat(timespec="seconds"))
     written = _write_cache(path, choice)
-    return PipelineChoice(**{**asdict(choice), "cache": str(path) if written else ""})
+    return PipelineChoice(**{**asdict(choice), "cache": str(path) if written else "", "fresh": True})
 
 
 def decide(fragment_ms: float, compute_ms: float, images_equal: bool) -> tuple[str, str]:
@@ -173,10 +189,12 @@ def measure_pipelines(ctx: moderngl.Context) -> tuple[float, float, bool]:
     from shadertoy_local.source.assembly import ShaderSource
 
     project = Project.build(image=Pass.image(ShaderSource(CALIBRATION_SHADER, "<calibration>")))
-    renderers = {p: ProjectRenderer(ctx, project, pipeline=p) for p in ("fragment", "compute")}
+    renderers: dict[str, ProjectRenderer] = {}
     try:
-        if renderers["compute"].passes[0].pipeline != "compute":  # pragma: no cover - a driver refusing it
-            return 1.0, float("inf"), False
+        for pipeline in ("fragment", "compute"):
+            renderers[pipeline] = ProjectRenderer(ctx, project, pipeline=pipeline)
+        if renderers["compute"].passes[0].pipeline != "compute":  # a driver refusing the compute shader
+            raise RenderError(renderers["compute"].passes[0].runner.reason)
         best = {p: float("inf") for p in renderers}
         images = {}
         for frame in range(CALIBRATION_FRAMES + 1):
@@ -202,6 +220,9 @@ def renderer_key(ctx: moderngl.Context) -> str:
     return f"{info['GL_VENDOR']} | {info['GL_RENDERER']} | {info['GL_VERSION']}"
 
 
+_NOT_CACHED = frozenset({"cache", "fresh"})   # what a choice says about where it came from, not what it is
+
+
 def _read_cache(path: Path) -> dict[str, dict[str, Any]]:
     """The cached choices by renderer key; a missing, unreadable or malformed cache is empty (said once: it is
     measured again and rewritten, and it only ever held measurements)."""
@@ -215,7 +236,7 @@ def _read_cache(path: Path) -> dict[str, dict[str, Any]]:
         say_once(f"shadertoy-local: note: {path}: cannot read the pipeline cache ({exc}); measuring again")
         return {}
     entries = data.get("entries") if isinstance(data, dict) and data.get("version") == CACHE_VERSION else None
-    fields = set(PipelineChoice.__dataclass_fields__) - {"cache"}
+    fields = set(PipelineChoice.__dataclass_fields__) - _NOT_CACHED
     if not isinstance(entries, dict):
         return {}
     return {k: v for k, v in entries.items()
@@ -228,7 +249,7 @@ def _write_cache(path: Path, choice: PipelineChoice) -> bool:
     from shadertoy_local.gl.context import say_once
 
     entries = _read_cache(path)
-    entries[choice.renderer] = {k: v for k, v in asdict(choice).items() if k != "cache"}
+    entries[choice.renderer] = {k: v for k, v in asdict(choice).items() if k not in _NOT_CACHED}
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)

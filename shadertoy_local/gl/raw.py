@@ -85,12 +85,6 @@ def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> Non
     bind(GL_FRAMEBUFFER, previous.value)
 
 
-def finish() -> None:
-    """glFinish through ctypes: unlike moderngl's ctx.finish(), it releases the GIL while the GPU works, so a
-    watchdog thread can still act (report, save a recording, exit) during a frame that runs for seconds."""
-    _fn("glFinish")()
-
-
 GL_SYNC_GPU_COMMANDS_COMPLETE = 0x9117
 GL_SYNC_FLUSH_COMMANDS_BIT = 0x1
 GL_TIMEOUT_EXPIRED = 0x911B

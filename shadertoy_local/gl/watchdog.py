@@ -1,16 +1,35 @@
 """The watchdog: a frame that runs too long, or a signal the main thread cannot answer, ends the process cleanly.
 
 Why a thread: a GL call blocks the main thread inside C, and Python runs signal handlers only in the main thread,
-between bytecodes. So every front end waits for the GPU through `glraw.finish()` after each pass (ctypes releases
-the GIL while it waits; moderngl's own calls hold it), and this thread stays free meanwhile: the C-level signal
-handler writes the signal number to a socket (`signal.set_wakeup_fd`) that the thread selects on, and the frame
-deadline is a plain timer in the same loop.
+between bytecodes. So the main thread waits for the GPU only through `glraw.fence_wait` (ctypes releases the GIL
+while it waits; moderngl's own calls hold it), and this thread stays free meanwhile: the C-level signal handler
+writes the signal number to a socket (`signal.set_wakeup_fd`) that the thread selects on, and the frame deadline is
+a plain timer in the same loop.
+
+Fences, not waits, after each pass: the renderer calls `pass_done` right after a pass's GPU work is submitted, and
+that only puts a fence (glFenceSync) behind it, named by the pass's file, pass and frame, so the CPU goes on with
+the next passes and frames while the GPU works. The main thread waits where it must wait anyway: before a readback
+whose pixels it needs now, before a swap, at the end of a command (`wait`; record waits for frame k's fences
+before it reads frame k's pixel buffer: `mark`, `done`). A wait first looks at the last fence it needs
+(glClientWaitSync, timeout 0): if that has signalled, so have all before it (GL runs commands in order), and they
+are deleted at once. Otherwise it goes fence by fence, in slices of _POLL_S, so the deadline of each pass starts
+when the fence before it was seen to signal (or when the pass was submitted, if later): a pass that overruns is
+named, however many frames are in flight behind it. pass_done also waits for a draw more than
+MAX_FRAMES_IN_FLIGHT behind the newest (usually a look at a fence long signalled), so fences never pile up and the
+CPU never runs far ahead of the GPU. moderngl's calls that wait for the GPU themselves (fbo.read, ctx.finish)
+come after such a wait.
+
+On a CPU renderer (llvmpipe) pass_done waits for its pass at once: there moderngl's own calls wait for earlier
+passes, holding the GIL (a draw that samples an earlier pass's output, a copy to a framebuffer or into a pixel
+buffer), so the watchdog could not act during them; the wait costs nothing there (measured: the CPU is the GPU,
+so there is no overlap to lose).
 
 What happens:
 - A signal: the main thread's handler calls `on_stop` as soon as Python runs again (a recording stops, a window
-  closes). If the main thread is still busy after SIGNAL_GRACE_S (a frame running on the GPU), the thread saves
-  what must survive (`keep`: a recording's frames so far), prints one line and ends the process with os._exit,
-  exit code EXIT_INTERRUPTED: the GL context cannot be destroyed while a draw is running.
+  closes); during a wait for the GPU, when the wait ends, as if the wait were one call. If the main thread is
+  still busy after SIGNAL_GRACE_S (a frame running on the GPU), the thread saves what must survive (`keep`: a
+  recording's frames so far), prints one line and ends the process with os._exit, exit code EXIT_INTERRUPTED: the
+  GL context cannot be destroyed while a draw is running.
 - A pass whose GPU work runs past the frame limit: one line naming the pass's file and the frame, what survived,
   and exit code EXIT_TIMEOUT.
 - During a save (`saving`: a GIF, WebP or APNG is written at the end, which takes seconds) a signal is deferred
@@ -35,10 +54,13 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, NamedTuple, TextIO
+
+from shadertoy_local.gl import raw as glraw  # ctypes only: the GL library loads at the first call
+from shadertoy_local.gl.context import is_cpu_renderer
 
 if TYPE_CHECKING:
     from shadertoy_local.frame import FrameState
@@ -53,6 +75,20 @@ DEFAULT_FRAME_TIMEOUT_S = 10.0
 SIGNAL_GRACE_S = 1.0
 ABORT_WINDOW_S = 3.0
 _POLL_S = 0.05
+# How many draws may have fences pending before the oldest is waited for: record keeps 3 readbacks in flight
+# (output/record.RING), so this must not be lower; more buys nothing (a driver lets the CPU run 1-3 frames ahead).
+MAX_FRAMES_IN_FLIGHT = 3
+# Renderers whose own calls wait for earlier passes (measured on llvmpipe): pass_done waits for each pass there.
+
+
+class _Fence(NamedTuple):
+    """A fence behind one pass's GPU work (a tuple: one is made per pass, and most are never waited for)."""
+
+    handle: int
+    name: str         # the pass ("Image"), and the frame: the label is made only for a wait
+    frame: int
+    draw: int         # which draw() it belongs to, counted by the watchdog
+    submitted: float  # time.monotonic() at pass_done
 
 
 @dataclass(frozen=True)
@@ -95,14 +131,19 @@ class Watchdog:
     Args:
         command: how messages start ("shadertoy-local record").
         frame_timeout: seconds a pass's GPU work may take; 0 means no limit.
+        wait_each_pass: wait for each pass in pass_done (True) or only fence it (False); None: wait on a CPU
+            renderer (gl/context.CPU_RENDERERS), fence elsewhere.
 
     Example:
         >>> with Watchdog("shadertoy-local render", frame_timeout=10.0) as dog:  # doctest: +SKIP
         ...     dog.attach(renderer)
         ...     renderer.draw(state)
+        ...     dog.wait()  # before the pixels are read: a pass that overruns is reported by name
+        ...     image = renderer.read(state.size)
     """
 
-    def __init__(self, command: str, *, frame_timeout: float = 0.0, err: TextIO | None = None) -> None:
+    def __init__(self, command: str, *, frame_timeout: float = 0.0, err: TextIO | None = None,
+                 wait_each_pass: bool | None = None) -> None:
         if not frame_timeout >= 0.0:
             raise ValueError(f"frame_timeout must be >= 0 seconds (0: no limit), got {frame_timeout!r}")
         self.command = command
@@ -116,7 +157,7 @@ class Watchdog:
         self._keeper: Keeper | None = None
         self._lock = threading.Lock()
         self._deadline: float | None = None
-        self._label = ""
+        self._label = ""                                    # the pass the main thread waits for; "" when none
         self._stop_asked: tuple[int, float] | None = None   # (signal, when) while the main thread has not answered
         self._answered = False                              # the main thread is stopping by itself
         self._save_started: float | None = None             # the main thread is saving (or the thread is)
@@ -131,6 +172,19 @@ class Watchdog:
         self._previous: dict[int, Any] = {}
         self._previous_fd = -1
         self._names: dict[str, str] = {}
+        # The fences below belong to the main thread alone (the thread that draws): no lock.
+        self._fences: deque[_Fence] = deque()
+        self._issued = 0                          # fences made so far; a mark is this count
+        self._retired = 0                         # fences seen signalled (all before them have too: GL runs in order)
+        self._signalled_at = 0.0                  # when the last retired fence was seen signalled
+        self._draws = 0
+        self._last_state: FrameState | None = None
+        self._last_pass = ("<no pass yet>", 0)     # (name, frame) of the last pass fenced
+        self._wait_each_pass = wait_each_pass
+        self._waiting = False                     # the main thread is in a wait for a fence
+        self._deferred: int | None = None         # a signal that came during that wait
+        #: how often the main thread found a fence unsignalled and waited for it: for tests and benchmarks
+        self.waits = 0
 
     # ---- lifetime ---------------------------------------------------------------------------------------------
     def __enter__(self) -> Watchdog:
@@ -162,39 +216,107 @@ class Watchdog:
             for s in self._sockets:
                 s.close()
             self._sockets = None
+        # Fences still pending (a command that ended by an exception) are left to their context, which may be
+        # gone by now: deleting them there would be an error, or worse.
+        self._fences.clear()
 
     # ---- what the front ends call -----------------------------------------------------------------------------
     def attach(self, renderer: ProjectRenderer) -> None:
-        """Wait for the GPU after each pass of the renderer's frames, under the frame limit; on llvmpipe, warn
-        about loops it cuts short (shaderchecks.loop_warnings), which run away on the site's GPUs instead."""
+        """Fence each pass of the renderer's frames (pass_done); on llvmpipe, warn about loops it cuts short
+        (shaderchecks.loop_warnings), which run away on the site's GPUs instead."""
         from shadertoy_local.source.checks import loop_warnings
 
         self._names = {p.name: str(p.source.path) for p in renderer.project.passes}
         renderer.after_pass = self.pass_done
         gl_renderer = str(renderer.ctx.info.get("GL_RENDERER", ""))
+        if self._wait_each_pass is None:
+            self._wait_each_pass = is_cpu_renderer(gl_renderer)
         for warning in loop_warnings(gl_renderer, (compiled.source for compiled in renderer.passes)):
             self.err.write(warning + "\n")
         self.err.flush()
 
     def pass_done(self, name: str, state: FrameState) -> None:
-        """Wait (GIL released) until the pass just submitted has run; the deadline applies meanwhile."""
-        from shadertoy_local.gl import raw as glraw
+        """Put a fence behind the pass just submitted, without waiting (on a CPU renderer: and wait for it); wait
+        for a draw more than MAX_FRAMES_IN_FLIGHT behind (usually long done: one look at its fence)."""
+        if state is not self._last_state:  # draw() hands one FrameState object to all of its passes
+            self._last_state = state
+            self._draws += 1
+        self._fence(name, state.frame)
+        if self._wait_each_pass:
+            self.wait()
+        elif self._fences[0].draw <= self._draws - MAX_FRAMES_IN_FLIGHT:
+            while self._fences and self._fences[0].draw <= self._draws - MAX_FRAMES_IN_FLIGHT:
+                self._wait_oldest()
 
-        with self.step(f"{self._names.get(name, '<shader>')} ({name}): frame {state.frame}"):
-            glraw.finish()
+    def mark(self) -> int:
+        """A mark of the GPU work submitted so far, for `done` and `wait`. On a GPU it fences the work since the
+        last pass first (a frame's readback into a pixel buffer, named as the frame's last pass), so that `done`
+        says when the pixels are there; on a CPU renderer that work ran at once."""
+        if not self._wait_each_pass:
+            self._fence(*self._last_pass)
+        return self._issued
 
-    @contextmanager
-    def step(self, label: str) -> Iterator[None]:
-        """Work that must end within the frame limit; `label` names it in the message ("shader.glsl (Image):
-        frame 12")."""
+    def done(self, mark: int) -> bool:
+        """Whether the GPU work up to `mark` has run; looks without waiting."""
+        self._retire(mark)
+        return self._retired >= mark
+
+    def wait(self, mark: int | None = None) -> None:
+        """Wait (GIL released) until the GPU work up to `mark` (default: all so far) has run, pass by pass under
+        the frame limit. Call it before moderngl reads pixels the GPU may still be drawing, a swap, the end of a
+        command."""
+        until = self._issued if mark is None else mark
+        self._retire(until)
+        while self._retired < until and self._fences:
+            self._wait_oldest()
+
+    @property
+    def in_flight(self) -> int:
+        """Fences not yet seen signalled."""
+        return len(self._fences)
+
+    def _fence(self, name: str, frame: int) -> None:
+        self._fences.append(_Fence(glraw.fence(), name, frame, self._draws, time.monotonic()))
+        self._issued += 1
+        self._last_pass = (name, frame)
+
+    def _retire(self, mark: int) -> None:
+        """Delete the fences up to `mark` if the last of them has signalled: one look, no wait (GL runs commands
+        in order, so the fences before it have signalled too)."""
+        count = min(mark - self._retired, len(self._fences))
+        if count > 0 and glraw.fence_wait(self._fences[count - 1].handle, 0.0):
+            for _ in range(count):
+                self._drop_oldest()
+
+    def _drop_oldest(self) -> None:
+        glraw.fence_delete(self._fences.popleft().handle)
+        self._retired += 1
+        self._signalled_at = time.monotonic()
+
+    def _wait_oldest(self) -> None:
+        """Wait for the oldest fence in slices, its pass's deadline armed for the watchdog thread; a signal that
+        comes meanwhile is answered (on_stop) when the wait ends."""
+        fence = self._fences[0]
+        started = max(fence.submitted, self._signalled_at)  # the GPU cannot have begun the pass before either
+        if glraw.fence_wait(fence.handle, 0.0):
+            self._drop_oldest()
+            return
+        self.waits += 1
         with self._lock:
-            self._label = label
-            self._deadline = time.monotonic() + self.frame_timeout if self.frame_timeout else None
+            self._label = f"{self._names.get(fence.name, '<shader>')} ({fence.name}): frame {fence.frame}"
+            self._deadline = started + self.frame_timeout if self.frame_timeout else None
+        self._waiting = True
         try:
-            yield
+            while not glraw.fence_wait(fence.handle, _POLL_S):
+                pass
         finally:
+            self._waiting = False
             with self._lock:
-                self._deadline = None
+                self._label, self._deadline = "", None
+        self._drop_oldest()
+        if self._deferred is not None:
+            signum, self._deferred = self._deferred, None
+            self.on_stop(signum)
 
     def keep(self, keeper: Keeper) -> Callable[[], str]:
         """Register what must survive a forced stop; returns the function the main thread calls to save it
@@ -220,6 +342,9 @@ class Watchdog:
     def _handler(self, signum: int, frame: Any) -> None:
         if self._save_started is not None:
             return  # the watchdog thread answers signals during a save
+        if self._waiting:
+            self._deferred = signum  # answered when the GPU is done (the watchdog thread acts if it is not soon)
+            return
         self.on_stop(signum)
 
     # ---- saving (both threads) ----------------------------------------------------------------------------------
@@ -305,7 +430,7 @@ class Watchdog:
                                       "interrupted, so shadertoy-local stops here; raise the limit with "
                                       "--frame-timeout SECONDS (0: no limit)")
         elif asked is not None and now > asked[1] + SIGNAL_GRACE_S:
-            where = f" ({label})" if deadline is not None else ""
+            where = f" ({label})" if label else ""
             self._force(EXIT_INTERRUPTED, f"stopped by {_signal_name(asked[0])} while the GPU was still busy{where}")
 
     def _force(self, code: int, message: str) -> None:

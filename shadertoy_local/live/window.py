@@ -606,7 +606,7 @@ class LiveWindow:
         if renderer is None:
             screen.clear(0.0, 0.0, 0.0, 1.0)
         else:
-            if renderer.after_pass is None:  # a new program: wait for each pass under the watchdog
+            if renderer.after_pass is None:  # a new program: fence each pass for the watchdog
                 self.watchdog.attach(renderer)
             query = self._queries[self._query_index % 3]
             with query:
@@ -615,6 +615,8 @@ class LiveWindow:
             if self._query_index >= 2:  # read the query of two frames ago: done by now, so no stall
                 self._gpu_ms = self._queries[(self._query_index - 2) % 3].elapsed / 1e6
             self._query_index += 1
+        if renderer is not None and (self.recorder is not None or self.options.trace_pixels):
+            self.watchdog.wait()  # the readbacks below wait for the GPU holding the GIL: the watchdog's wait first
         if self.recorder is not None and renderer is not None:
             self._record_frame(renderer, size)
         trace = self._trace(tick, state, target) if self.options.trace_pixels and renderer else None
@@ -623,6 +625,7 @@ class LiveWindow:
         requests = self._draw_panel(size) if self.panel_shown else None
         if trace is not None:  # what the window shows at its bottom-left corner (the error border lands there)
             trace["screen_corner"] = list(screen.read(viewport=(0, 0, 1, 1), components=3))
+        self.watchdog.wait()  # the frame's passes under the frame limit before the swap, which may wait for them
         glfw.swap_buffers(self.window)
         self._frame_ms = (time.perf_counter() - started) * 1e3
         if trace is not None:  # after the swap: this frame has been presented

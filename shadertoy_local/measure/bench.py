@@ -37,6 +37,7 @@ import numpy as np
 
 from shadertoy_local.frame import FrameState
 from shadertoy_local.gl import raw as glraw
+from shadertoy_local.gl.context import is_cpu_renderer
 
 if TYPE_CHECKING:
     import moderngl
@@ -44,9 +45,6 @@ if TYPE_CHECKING:
     from shadertoy_local.gl.build import BuildOptions
     from shadertoy_local.gl.watchdog import Watchdog
     from shadertoy_local.project.model import Project
-
-# Renderer strings of software rasterisers, whose GL timer queries do not measure the frame's real work.
-CPU_RENDERERS = ("llvmpipe", "softpipe", "swrast", "swiftshader", "lavapipe")
 
 
 def percentile(values: Sequence[float], q: float) -> float:
@@ -111,7 +109,7 @@ class BenchResult:
     @property
     def cpu_renderer(self) -> bool:
         """Whether the renderer is a software rasteriser (its timer queries under-report: read host_ms)."""
-        return any(name in self.renderer.lower() for name in CPU_RENDERERS)
+        return is_cpu_renderer(self.renderer)
 
     def to_json(self) -> dict[str, Any]:
         """A flat JSON-ready dict: every setting, the renderer strings and the summary statistics in ms."""

@@ -73,13 +73,16 @@ def render_frame(ctx: moderngl.Context, project: Project, options: BuildOptions 
     """Build the renderer, run frames up to `frame` (run_to_frame) and read the image back; returns the image
     ((h, w, 4), row 0 on top) and the last frame's state. The one path of `render` and `shadertoy-local render`.
 
-    `watchdog` (entered) waits for the GPU after each pass, so a runaway frame ends with a message."""
+    `watchdog` (entered) fences each pass and waits for them before the readback, so a runaway frame ends with
+    a message naming its pass."""
     renderer = build_renderer(ctx, project, options)
     try:
         if watchdog is not None:
             watchdog.attach(renderer)
         state = run_to_frame(renderer, frame=frame, size=size, fps=fps, time=time, mouse=mouse, date=date,
                              keys=keys, target=target)
+        if watchdog is not None:
+            watchdog.wait()  # the read below waits for the GPU holding the GIL
         return renderer.read(state.size, target), state
     finally:
         renderer.release()

@@ -9,7 +9,10 @@ buffer that may discard: Project.carried_state) skips drawing those frames, as t
 
 The loop: draw frame k, start its readback into pixel buffer k % R (asynchronous on a GPU), then finish the
 readback of frame k-R+1 into a preallocated array and hand it to the encoder thread; arrays return to a free pool
-when written, so the loop allocates nothing per frame and waits only when the encoder falls behind.
+when written, so the loop allocates nothing per frame and waits only when the encoder falls behind. Guarded by a
+watchdog (FrameSource.guard, as record() does), the ring stays: the readback of frame k is finished after a wait
+for frame k's fences (gl/watchdog), and a frame whose fences have signalled goes to the encoder at once when an
+array is free, so a forced stop keeps the frames the GPU has finished.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from shadertoy_local.source.assembly import vertex_shader
 if TYPE_CHECKING:
     import moderngl
 
-RING = 3
+RING = 3  # readbacks in flight (the watchdog lets as many frames run ahead: MAX_FRAMES_IN_FLIGHT)
 
 _DOWNSAMPLE = """#version 330 core
 uniform sampler2D big;
@@ -158,6 +161,7 @@ class FrameSource:
         for i in range(len(self.arrays)):
             self.free.put(i)
         self._down: tuple[Any, Any, Any] | None = None
+        self._dog: Watchdog | None = None
         if options.ssaa > 1:
             import moderngl as mgl
 
@@ -165,6 +169,11 @@ class FrameSource:
             out = ctx.framebuffer([ctx.texture((w, h), 4)])
             self._down = (prog, ctx.vertex_array(prog, []), out)
             self._mgl = mgl
+
+    def guard(self, dog: Watchdog) -> None:
+        """Guard the frames with `dog` (entered): its fences after each pass, its waits before each readback."""
+        dog.attach(self.renderer)
+        self._dog = dog
 
     def _inputs(self, k: int) -> Vec4:
         index = self.options.warmup + k  # timelines count frames from the first warm-up frame
@@ -200,23 +209,26 @@ class FrameSource:
             else:
                 self._inputs(k)
                 self.renderer.keyboard.end_frame()
-        pending: list[tuple[int, int]] = []  # (frame, pbo) whose readback has started
-        # Under a watchdog each pass has finished when draw() returns: nothing is left to overlap, and a frame
-        # handed over at once is a frame a forced stop keeps.
-        depth = 1 if self.renderer.after_pass is not None else RING
+        dog = self._dog
+        pending: list[tuple[int, int]] = []  # (pbo, watchdog mark of the frame and its readback), readback started
         for k in o.recorded:
             if stop():
                 break
             fbo = self.draw(k)
             slot = k % RING
             fbo.read_into(self.pbos[slot], components=4, alignment=1)
-            pending.append((k, slot))
-            if len(pending) == depth:  # finish the oldest readback only when every pixel buffer is in flight
-                yield self._finish(pending.pop(0)[1])
+            pending.append((slot, dog.mark() if dog is not None else 0))
+            # The oldest readback is finished when every pixel buffer is in flight; guarded, also as soon as the
+            # GPU has done it and an array is free (no wait): a forced stop keeps the frames handed over.
+            while pending and (len(pending) == RING
+                               or dog is not None and not self.free.empty() and dog.done(pending[0][1])):
+                yield self._finish(*pending.pop(0))
         while pending:
-            yield self._finish(pending.pop(0)[1])
+            yield self._finish(*pending.pop(0))
 
-    def _finish(self, slot: int) -> int:
+    def _finish(self, slot: int, mark: int) -> int:
+        if self._dog is not None:
+            self._dog.wait(mark)  # its passes under the frame limit: read_into below waits holding the GIL
         index = self.free.get()  # waits when the encoder holds every array
         self.pbos[slot].read_into(self.arrays[index])
         return index
@@ -300,7 +312,7 @@ def _record_frames(source: FrameSource, writer: FrameWriter, output: str, option
     encoder = _Encoder(writer, source)
     stopping = threading.Event()
     dog.on_stop = lambda signum: stopping.set()
-    dog.attach(source.renderer)
+    source.guard(dog)
     shown = "stdout" if output == "-" else output
 
     def finish() -> str:
