@@ -107,7 +107,7 @@ class PipelineChoice:
         return f"pipeline (auto): {self.pipeline} ({self.reason}{where})"
 
     def note(self) -> str:
-        """The short line said once per process when `auto` is resolved."""
+        """The short line said on stderr when `auto` has just measured."""
         if self.fragment_ms is None or self.compute_ms is None:
             return f"pipeline auto: {self.pipeline} ({self.reason})"
         speed = self.fragment_ms / self.compute_ms if self.compute_ms > 0 else float("inf")
@@ -115,7 +115,8 @@ class PipelineChoice:
 
 
 def resolve_pipeline(ctx: moderngl.Context, requested: str) -> str:
-    """'auto' | 'fragment' | 'compute' as the pipeline this context runs ('auto' is said once per process)."""
+    """'auto' | 'fragment' | 'compute' as the pipeline this context runs ('auto' is logged once per process and
+    said on stderr by the run that measures it)."""
     from shadertoy_local.gl.context import compute_missing, say_once
 
     if requested not in PIPELINE_CHOICES:
@@ -141,7 +142,7 @@ def resolve_pipeline(ctx: moderngl.Context, requested: str) -> str:
 def auto_choice(ctx: moderngl.Context, *, cache_dir: Path | None = None, measure: bool = True) -> PipelineChoice:
     """What `auto` runs on `ctx`: the cached choice of its renderer and driver, else measured now (and cached).
 
-    measure=False: only what is known without measuring (for `info --no-measure`)."""
+    measure=False: only what is known without measuring (a choice not cached yet reads "not measured yet")."""
     from shadertoy_local.gl.context import compute_missing
 
     renderer = renderer_key(ctx)

@@ -1,6 +1,7 @@
 """The few OpenGL calls moderngl does not offer, through ctypes: attaching a cubemap face to a framebuffer
-(Cube A renders into cube faces), blitting a sub-rectangle (a resized buffer keeps its bottom-left content),
-64-bit timer queries, and fences (glFenceSync) with a wait that releases the GIL (the watchdog's).
+(Cube A renders into cube faces), binding a texture or one cube face as an image (a compute pass writes there),
+blitting a sub-rectangle (a resized buffer keeps its bottom-left content), 64-bit timer queries, and fences
+(glFenceSync) with a wait that releases the GIL (the watchdog's).
 
 The entry points come from libglvnd's libOpenGL/libGL, whose functions dispatch to the current context, so they
 work for EGL (headless) and GLX (window) contexts alike.
