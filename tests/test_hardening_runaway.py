@@ -60,11 +60,12 @@ def one_line(err: str) -> str:
 
 
 # ---- the frame limit --------------------------------------------------------------------------------------------
-def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path):
+@pytest.mark.parametrize("pipeline", ["fragment", "compute"])
+def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path, pipeline):
     (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
     began = time.monotonic()
     proc = cli("render", "slow.glsl", "-o", "out.png", "--size", "192x192", "--frame", "3",
-               "--frame-timeout", "1", cwd=tmp_path)
+               "--frame-timeout", "1", "--pipeline", pipeline, cwd=tmp_path)
     elapsed = time.monotonic() - began
     line = one_line(proc.stderr)
     assert proc.returncode == EXIT_TIMEOUT == 3, proc.stderr

@@ -123,15 +123,20 @@ def test_fences_do_not_pile_up_over_many_frames(ctx):
 
 
 # ---- what overruns is named ------------------------------------------------------------------------------------
-def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass):
+@pytest.mark.parametrize("pipeline", ["fragment", "compute"])
+def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass, pipeline):
     n, seconds = slow_pass
     project = project_in(tmp_path, '[buffer.A]\nfile = "buffer.glsl"\n\n[image]\nfile = "image.glsl"\n',
                          {"buffer.glsl": slow_source(2), "image.glsl": CHEAP})
-    renderer = ProjectRenderer(ctx, project, glsl_version="300es")
+    renderer = ProjectRenderer(ctx, project, glsl_version="300es", pipeline=pipeline)
+    assert [p for _, p, _ in renderer.pipelines()] == [pipeline, pipeline]
     said: list[str] = []
     limit = round(seconds / 3, 3)
+    # A CPU renderer runs a compute pass inside its dispatch: there the renderer's own way (deadline armed around
+    # the submission, then a wait per pass) is the one to test; a GPU's fence-only way otherwise.
+    inside = pipeline == "compute" and is_cpu_renderer(ctx.info["GL_RENDERER"])
     try:
-        with guarded(renderer, frame_timeout=limit, wait_each_pass=False) as dog:
+        with guarded(renderer, frame_timeout=limit, wait_each_pass=None if inside else False) as dog:
             dog.on_timeout = said.append
             for k in range(5):   # frame 2's Buffer A is slow; frames 3 and 4 are submitted behind it
                 renderer.draw(FrameState(size=(64, 64), frame=k, time=n))

@@ -277,6 +277,23 @@ def test_screenshot_and_quit_key(live, tmp_path):
     proc.wait_for(lambda e: e["event"] == "quit")
 
 
+def test_the_window_shows_compute_passes_and_reloads_them(live, tmp_path):
+    """--pipeline compute: each pass is a compute shader writing the window's texture, which the window shows;
+    a save reloads it as one (docs/pipelines.md), and an error line is the fragment compile's."""
+    proc = live(probe(7), "--pipeline", "compute")
+    frame = proc.wait_for(shows(7))
+    assert decode(frame)[4:6] == [200, 120]
+    assert frame["screen_corner"] == [128, 0, 0], "the screen shows the pass's pixel (0, 0): iMouse.x = 0"
+    mark = proc.mark()
+    save_in_place(tmp_path / "probe.glsl", probe(8).replace("int(p.x);", "int(p.x) + bad_name;"))
+    error = proc.wait_for(lambda e: e["event"] == "error", since=mark)
+    assert error["diagnostics"][0]["line"] == 4
+    mark = proc.mark()
+    save_in_place(tmp_path / "probe.glsl", probe(9))
+    proc.wait_for(shows(9), since=mark)
+    assert "runs in the fragment stage" not in "".join(proc.stderr)
+
+
 def test_missing_shader_is_a_usage_error(xvfb, tmp_path):
     result = subprocess.run([sys.executable, "-m", "shadertoy_local", "run", str(tmp_path / "nope.glsl")],
                             capture_output=True, text=True, env={**os.environ, "DISPLAY": xvfb}, timeout=60)

@@ -101,7 +101,7 @@ class ComputePass:
         uniforms(shader)
         glraw.bind_image(0, dest.texture.glo, dest.image_format, dest.face)
         w, h = dest.size
-        shader.run(-(-w // LOCAL_SIZE[0]), -(-h // LOCAL_SIZE[1]), 1)
+        glraw.dispatch_compute(shader.glo, -(-w // LOCAL_SIZE[0]), -(-h // LOCAL_SIZE[1]))
         self.ctx.memory_barrier()
 
     def set_uniform(self, name: str, value: Any) -> None:

@@ -72,6 +72,14 @@ def bind_image(unit: int, texture_glo: int, image_format: str, face: int | None 
     bind(unit, texture_glo, 0, 0, face or 0, GL_WRITE_ONLY, IMAGE_FORMAT_CODES[image_format])
 
 
+def dispatch_compute(program_glo: int, groups_x: int, groups_y: int) -> None:
+    """Run a compute program over groups_x x groups_y work groups. Through ctypes, unlike moderngl's run(), so the
+    GIL is released during the call: llvmpipe runs a dispatch to its end inside it (a GPU only queues it), and the
+    watchdog thread must be free meanwhile."""
+    _fn("glUseProgram", ctypes.c_uint)(program_glo)
+    _fn("glDispatchCompute", ctypes.c_uint, ctypes.c_uint, ctypes.c_uint)(groups_x, groups_y, 1)
+
+
 def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> None:
     """Copy the bottom-left width x height pixels of one framebuffer to the same place in another, unscaled."""
     u, i = ctypes.c_uint, ctypes.c_int

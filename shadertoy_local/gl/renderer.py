@@ -332,7 +332,9 @@ class ProjectRenderer:
         self.buffers: dict[str, BufferPair] = {}
         self.cube = CubePair(ctx) if project.cubemap else None
         self.frames_drawn = 0
-        #: called after each pass of draw() is submitted (pass name, frame state): the watchdog waits there
+        #: called before each pass of draw() and after it is submitted (pass name, frame state): the watchdog
+        #: arms a deadline for a submission that runs the pass itself (llvmpipe's compute), then fences the pass
+        self.before_pass: Callable[[str, FrameState], None] | None = None
         self.after_pass: Callable[[str, FrameState], None] | None = None
 
     # ---- setup ----------------------------------------------------------------------------------------------
@@ -503,6 +505,8 @@ class ProjectRenderer:
         for compiled in self.passes:
             spec = compiled.spec
             channel_res = self._bind(compiled)
+            if self.before_pass is not None:
+                self.before_pass(spec.name, state)
             if spec.kind == "buffer":
                 pair = self.buffers[str(spec.output)]
                 compiled.runner.run(pair.back(), _frame_uniforms(state, channel_res))

@@ -22,7 +22,8 @@ come after such a wait.
 On a CPU renderer (llvmpipe) pass_done waits for its pass at once: there moderngl's own calls wait for earlier
 passes, holding the GIL (a draw that samples an earlier pass's output, a copy to a framebuffer or into a pixel
 buffer), so the watchdog could not act during them; the wait costs nothing there (measured: the CPU is the GPU,
-so there is no overlap to lose).
+so there is no overlap to lose). There a compute pass runs to its end inside its dispatch (gl/raw.dispatch_compute,
+GIL released), so `pass_started` arms the pass's deadline before the renderer submits it.
 
 What happens:
 - A signal: the main thread's handler calls `on_stop` as soon as Python runs again (a recording stops, a window
@@ -231,13 +232,27 @@ class Watchdog:
         gl_renderer = str(renderer.ctx.info.get("GL_RENDERER", ""))
         if self._wait_each_pass is None:
             self._wait_each_pass = is_cpu_renderer(gl_renderer)
+        # A CPU renderer runs a compute dispatch to its end inside the call (gl/raw.dispatch_compute releases the
+        # GIL there): the submission itself must be under the pass's deadline.
+        renderer.before_pass = self.pass_started if self._wait_each_pass else None
         for warning in loop_warnings(gl_renderer, (compiled.source for compiled in renderer.passes)):
             self.err.write(warning + "\n")
         self.err.flush()
 
+    def pass_started(self, name: str, state: FrameState) -> None:
+        """Arm the deadline of the pass about to be submitted (pass_done disarms it): for a renderer that runs
+        the pass inside the submitting call."""
+        if self.frame_timeout:
+            with self._lock:
+                self._label = f"{self._names.get(name, '<shader>')} ({name}): frame {state.frame}"
+                self._deadline = time.monotonic() + self.frame_timeout
+
     def pass_done(self, name: str, state: FrameState) -> None:
         """Put a fence behind the pass just submitted, without waiting (on a CPU renderer: and wait for it); wait
         for a draw more than MAX_FRAMES_IN_FLIGHT behind (usually long done: one look at its fence)."""
+        if self._deadline is not None and not self._waiting:  # armed by pass_started: the submission is over
+            with self._lock:
+                self._label, self._deadline = "", None
         if state is not self._last_state:  # draw() hands one FrameState object to all of its passes
             self._last_state = state
             self._draws += 1
