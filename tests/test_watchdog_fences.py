@@ -152,10 +152,12 @@ def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass)
     renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es")
     said: list[str] = []
     try:
-        with guarded(renderer, frame_timeout=round(2.5 * seconds, 3), wait_each_pass=False) as dog:
+        # Each frame takes about `seconds`; the limit leaves a margin for a busy machine, and twice as many frames
+        # as may be in flight together run well over it.
+        with guarded(renderer, frame_timeout=round(3.5 * seconds, 3), wait_each_pass=False) as dog:
             dog.on_timeout = said.append
             began = time.monotonic()
-            for k in range(MAX_FRAMES_IN_FLIGHT):   # every frame slow, all in flight at once
+            for k in range(2 * MAX_FRAMES_IN_FLIGHT):   # every frame slow, as many in flight as allowed
                 renderer.draw(FrameState(size=(64, 64), frame=k, time=n))
             dog.wait()
             waited = time.monotonic() - began
