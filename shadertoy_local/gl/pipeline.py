@@ -139,10 +139,8 @@ def resolve_pipeline(ctx: moderngl.Context, requested: str) -> str:
     return choice.pipeline
 
 
-def auto_choice(ctx: moderngl.Context, *, cache_dir: Path | None = None, measure: bool = True) -> PipelineChoice:
-    """What `auto` runs on `ctx`: the cached choice of its renderer and driver, else measured now (and cached).
-
-    measure=False: only what is known without measuring (a choice not cached yet reads "not measured yet")."""
+def auto_choice(ctx: moderngl.Context, *, cache_dir: Path | None = None) -> PipelineChoice:
+    """What `auto` runs on `ctx`: the cached choice of its renderer and driver, else measured now (and cached)."""
     from shadertoy_local.gl.context import compute_missing
 
     renderer = renderer_key(ctx)
@@ -153,8 +151,6 @@ def auto_choice(ctx: moderngl.Context, *, cache_dir: Path | None = None, measure
     cached = _read_cache(path).get(renderer)
     if cached is not None:
         return PipelineChoice(**{**cached, "cache": str(path)})
-    if not measure:
-        return PipelineChoice("fragment", "not measured yet on this GPU and driver", renderer)
     try:
         frag_ms, comp_ms, equal = measure_pipelines(ctx)
     except ShadertoyLocalError as exc:  # not cached: a later run (another driver state) measures again

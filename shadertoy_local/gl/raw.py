@@ -64,20 +64,27 @@ GL_WRITE_ONLY = 0x88B9
 IMAGE_FORMAT_CODES = {"rgba8": 0x8058, "rgba32f": 0x8814, "rgba16f": 0x881A}
 
 
+@cache
+def _compute_fns() -> tuple[Any, Any, Any]:
+    """glBindImageTexture, glUseProgram, glDispatchCompute, looked up once (they run for every compute pass)."""
+    u, i = ctypes.c_uint, ctypes.c_int
+    return (_fn("glBindImageTexture", u, u, i, ctypes.c_ubyte, i, u, u), _fn("glUseProgram", u),
+            _fn("glDispatchCompute", u, u, u))
+
+
 def bind_image(unit: int, texture_glo: int, image_format: str, face: int | None = None) -> None:
     """Bind level 0 of a 2D texture (or one face, 0-5, of a cube texture) to image unit `unit` for writing.
     moderngl binds a cube texture with all its faces (layered); a compute pass writes one face as a 2D image."""
-    u, i = ctypes.c_uint, ctypes.c_int
-    bind = _fn("glBindImageTexture", u, u, i, ctypes.c_ubyte, i, u, u)
-    bind(unit, texture_glo, 0, 0, face or 0, GL_WRITE_ONLY, IMAGE_FORMAT_CODES[image_format])
+    _compute_fns()[0](unit, texture_glo, 0, 0, face or 0, GL_WRITE_ONLY, IMAGE_FORMAT_CODES[image_format])
 
 
 def dispatch_compute(program_glo: int, groups_x: int, groups_y: int) -> None:
     """Run a compute program over groups_x x groups_y work groups. Through ctypes, unlike moderngl's run(), so the
     GIL is released during the call: llvmpipe runs a dispatch to its end inside it (a GPU only queues it), and the
     watchdog thread must be free meanwhile."""
-    _fn("glUseProgram", ctypes.c_uint)(program_glo)
-    _fn("glDispatchCompute", ctypes.c_uint, ctypes.c_uint, ctypes.c_uint)(groups_x, groups_y, 1)
+    _, use, dispatch = _compute_fns()
+    use(program_glo)
+    dispatch(groups_x, groups_y, 1)
 
 
 def blit_bottom_left(src_glo: int, dst_glo: int, width: int, height: int) -> None:

@@ -239,12 +239,16 @@ class Watchdog:
             self.err.write(warning + "\n")
         self.err.flush()
 
+    def _pass_label(self, name: str, frame: int) -> str:
+        """How messages name a pass: "shader.glsl (Image): frame 12"."""
+        return f"{self._names.get(name, '<shader>')} ({name}): frame {frame}"
+
     def pass_started(self, name: str, state: FrameState) -> None:
         """Arm the deadline of the pass about to be submitted (pass_done disarms it): for a renderer that runs
         the pass inside the submitting call."""
         if self.frame_timeout:
             with self._lock:
-                self._label = f"{self._names.get(name, '<shader>')} ({name}): frame {state.frame}"
+                self._label = self._pass_label(name, state.frame)
                 self._deadline = time.monotonic() + self.frame_timeout
 
     def pass_done(self, name: str, state: FrameState) -> None:
@@ -318,7 +322,7 @@ class Watchdog:
             return
         self.waits += 1
         with self._lock:
-            self._label = f"{self._names.get(fence.name, '<shader>')} ({fence.name}): frame {fence.frame}"
+            self._label = self._pass_label(fence.name, fence.frame)
             self._deadline = started + self.frame_timeout if self.frame_timeout else None
         self._waiting = True
         try:

@@ -28,6 +28,7 @@ fallback costs speed, never a changed image):
 from __future__ import annotations
 
 from collections.abc import Iterable
+from functools import lru_cache
 
 from shadertoy_local.source.assembly import HOST_MAIN_PATH, AssembledSource, blank_comments
 from shadertoy_local.source.checks import user_lines, where
@@ -76,7 +77,6 @@ _HOSTS = {
     "cubemap": "uniform vec3 shadertoy_FaceCorners[4];\n"
                + _STORE_2D.replace("{body}", _CALL_CUBE).replace("{value}", "color"),
 }
-COMPUTE_KINDS = tuple(_HOSTS)
 
 
 def compute_blockers(source: AssembledSource, *, mipmapped: Iterable[int] = (),
@@ -99,7 +99,7 @@ def compute_blockers(source: AssembledSource, *, mipmapped: Iterable[int] = (),
             path, line = where(lines, offset) or (source.main_path, 0)
             found[key] = f"{what} at {path}:{line}{why}"
 
-    for name, offset in identifiers(code):
+    for name, offset in _identifiers(code):
         if name in DERIVATIVES and not derivatives:
             note("derivatives", f"screen-space derivatives ({name})", offset,
                  f"; this driver has no {DERIVATIVE_EXTENSION}")
@@ -122,7 +122,7 @@ def needs_derivatives(source: AssembledSource, *, mipmapped: Iterable[int] = ())
     channel: then its compute shader needs the quad-derivative extension."""
     mip = bool(set(mipmapped))
     return any(name in DERIVATIVES or (mip and name in IMPLICIT_LOD_LOOKUPS)
-               for name, _ in identifiers(_user_text(source)))
+               for name, _ in _identifiers(_user_text(source)))
 
 
 def compute_text(source: AssembledSource, *, image_format: str, derivatives: bool = False) -> str:
@@ -132,11 +132,11 @@ def compute_text(source: AssembledSource, *, image_format: str, derivatives: boo
         raise ValueError(f"no compute host for a {source.kind} pass: expected one of {', '.join(_HOSTS)}")
     if image_format not in IMAGE_FORMATS:
         raise ValueError(f"unknown image format {image_format!r}: expected one of {', '.join(IMAGE_FORMATS)}")
-    first, _, rest = source.fragment.partition("\n")
+    first = source.fragment.partition("\n")[0]
     if first != "#version 300 es":
         raise ValueError(f"a compute pass is made from #version 300 es text, not {first!r}")
-    head, marker, _ = rest.rpartition(_host_marker(source) + "\n")
-    renamed = _rename_frag_coord(head)
+    renamed = _rename_frag_coord(_user_text(source)).partition("\n")[2]  # without its #version line
+    marker = _host_marker(source) + "\n"
     size = f"layout(local_size_x = {LOCAL_SIZE[0]}, local_size_y = {LOCAL_SIZE[1]}) in;"
     top = (["#version 320 es", f"#extension {DERIVATIVE_EXTENSION} : require", size,
             "layout(derivative_group_quadsNV) in;"] if derivatives else ["#version 310 es", size])
@@ -154,9 +154,17 @@ def _user_text(source: AssembledSource) -> str:
     return source.fragment.rpartition(_host_marker(source) + "\n")[0]
 
 
+@lru_cache(maxsize=16)
+def _identifiers(text: str) -> tuple[tuple[str, int], ...]:
+    """identifiers() of a pass's text, kept for the few texts of the passes being built: the stage check, the
+    derivative check and each image format's compute text all read the same text (tokenising it takes tens of ms,
+    on the reload path)."""
+    return tuple(identifiers(text))
+
+
 def _rename_frag_coord(text: str) -> str:
     pieces, last = [], 0
-    for name, offset in identifiers(text):
+    for name, offset in _identifiers(text):
         if name == "gl_FragCoord":
             pieces += [text[last:offset], FRAG_COORD]
             last = offset + len(name)
