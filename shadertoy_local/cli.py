@@ -1021,6 +1021,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
                           samples=args.samples)
     print(f"{report.target_path}: reference {report.reference}, {report.renderer}, "
           f"{report.size[0]}x{report.size[1]}, iTime {report.time:g}")
+    print(f"the reference: {report.sides[0]}; every configuration: {report.sides[1]}")
     print(table(report))
     best = report.cheapest_meeting()
     print(f"cheapest configuration that meets the target: {best.config}" if best

@@ -166,7 +166,15 @@ def test_tiny_sweep_end_to_end(session_ctx, tmp_path):
                            "psnr_db", "nonfinite", "exhausted_pct", "error_score", "pareto", "meets_target"]
     assert {"samples", "edge_holes", "depth_excluded", "normal_excluded", "depth_err_px_p99_all"} <= set(header)
     assert data["samples"] == 4 and all(row["samples"] == 4 for row in data["rows"])
-    assert "4x4 sub-pixel samples" in (tmp_path / "out" / "report.md").read_text()
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "4x4 sub-pixel samples" in md
+    # Which side ran where: the twin's geometry on the CPU, the configurations (and the twin's colour) on this GL
+    # renderer under the pipeline its passes took.
+    renderer = session_ctx.info["GL_RENDERER"]
+    assert data["reference_ran"].startswith("geometry in float64 on the CPU") and renderer in data["reference_ran"]
+    assert data["configurations_ran"].startswith("Image: ") and renderer in data["configurations_ran"]
+    assert data["configurations_ran"].split(",")[0] in ("Image: fragment", "Image: compute")
+    assert f"every configuration, {data['configurations_ran']}" in md
     from PIL import Image
 
     with Image.open(tmp_path / "out" / "pareto.png") as plot:

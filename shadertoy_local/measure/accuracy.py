@@ -71,6 +71,7 @@ if TYPE_CHECKING:
     import moderngl
 
     from shadertoy_local.gl.build import BuildOptions
+    from shadertoy_local.project.model import Project
 
 # Short sweep keys and the values they take by name.
 SWEEP_KEYS = {
@@ -86,12 +87,13 @@ NAMED_VALUES = {
 INTEGER_KEYS = {"RM_MAX_STEPS": 1, "RM_REFINE": 0, "RM_SHADOW_STEPS": 1}  # and their smallest values
 DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
 # The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
-# the budget runs out, no refinement. The hit test is 1e-4 / RM_PIXEL_ANGLE footprints (= 1e-4 * t), so the pixel
+# the budget runs out, no refinement, the floor of a compiled scene marched like the rest (RM_FLOOR_CLOSED_FORM 0).
+# The hit test is 1e-4 / RM_PIXEL_ANGLE footprints (= 1e-4 * t), so the pixel
 # angle itself stays the camera's: shading that filters by the footprint (a floor grid's line width, the shadow
 # bias) is the same in every configuration, and only the march differs. RM_EPS_MIN is the library's floor in both
 # (a course scene's own absolute epsilon, 0.01, would otherwise be the threshold: 0.15 pixel at t = 6).
 CLASSIC = {"RM_OMEGA": "1.0", "RM_EPS_PIXELS": "(1e-4 / RM_PIXEL_ANGLE)", "RM_EPS_MIN": "1e-6", "RM_MAX_STEPS": "128",
-           "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0"}
+           "RM_NORMAL_EPS": "5e-4", "RM_BUDGET_POLICY": "RM_BUDGET_MISS", "RM_REFINE": "0", "RM_FLOOR_CLOSED_FORM": "0"}
 EXTREME = {"RM_MAX_STEPS": "4000", "RM_EPS_PIXELS": "0.01", "RM_EPS_MIN": "1e-6", "RM_OMEGA": "1.0",
            "RM_STEP_SCALE": "0.5", "RM_REFINE": "8", "RM_BUDGET_POLICY": "RM_BUDGET_MISS"}
 DEFAULT_SAMPLES = 4  # colour sub-samples per pixel along each axis (4 x 4)
@@ -373,6 +375,7 @@ class AccuracyReport:
     quality: QualityTarget
     rows: list[Row]
     samples: int = 1  # colour sub-samples per pixel along each axis
+    sides: tuple[str, str] = ("", "")  # where each side of the comparison ran: (reference, configurations)
 
     def cheapest_meeting(self) -> Row | None:
         ok = [r for r in self.rows if r.values["meets_target"]]
@@ -381,6 +384,7 @@ class AccuracyReport:
     def to_json(self) -> dict[str, Any]:
         best = self.cheapest_meeting()
         return {"target": self.target_path, "reference": self.reference, "renderer": self.renderer,
+                "reference_ran": self.sides[0], "configurations_ran": self.sides[1],
                 "size": list(self.size), "time": self.time, "samples": self.samples,
                 "quality_target": self.quality.__dict__,
                 "cheapest_meeting_target": best.config if best else None,
@@ -443,9 +447,33 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     for r, on_front in zip(rows, front, strict=True):
         r.values["pareto"] = bool(on_front)
     renderer = gl.info["GL_RENDERER"]
+    sides = comparison_sides(ref.kind, pipelines_of(gl, project, options), renderer)
     if ctx is None:
         gl.release()
-    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows, samples)
+    return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows, samples, sides)
+
+
+def pipelines_of(gl: moderngl.Context, project: Project, options: BuildOptions) -> str:
+    """How the project's passes run here under `options`: "Image: compute", "Image: fragment (discard at ...)"."""
+    from shadertoy_local.gl.build import build_renderer
+
+    renderer = build_renderer(gl, project, options)
+    try:
+        return "; ".join(f"{name}: {pipeline}" + (f" ({why})" if why else "")
+                         for name, pipeline, why in renderer.pipelines())
+    finally:
+        renderer.release()
+
+
+def comparison_sides(kind: str, pipelines: str, renderer: str) -> tuple[str, str]:
+    """Where the reference and the configurations ran, for the report: the twin's geometry is float64 numpy on
+    the CPU (sdf/trace.py) and its colour the extreme march's, which runs where the configurations run."""
+    here = f"{pipelines}, on {renderer}"
+    if kind == "float64 twin":
+        reference = f"geometry in float64 on the CPU (numpy); colour from the extreme march ({here})"
+    else:
+        reference = f"the extreme march ({here})"
+    return reference, here
 
 
 def _cell(v: Any) -> str:
@@ -514,6 +542,7 @@ def write_outputs(report: AccuracyReport, out_dir: str | os.PathLike[str], *, re
     lines = [f"# Accuracy: {report.target_path}", "",
              f"Reference: {report.reference}. Renderer: {report.renderer}. Size {report.size[0]}x{report.size[1]}, "
              f"iTime {report.time:g}.", "",
+             f"Where each side ran: the reference, {report.sides[0]}; every configuration, {report.sides[1]}.", "",
              f"PSNR compares colours averaged over {report.samples}x{report.samples} sub-pixel samples; holes at the "
              "reference's silhouette by rays that came within a footprint (edge holes), and depth and normals where "
              "the reference's depth is not continuous (depth excl.), are counted but not scored: one ray per pixel "

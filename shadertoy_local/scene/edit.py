@@ -40,6 +40,7 @@ from shadertoy_local.scene.catalog import Primitive, primitives
 from shadertoy_local.scene.locate import Path
 from shadertoy_local.scene.model import (
     AMBIENT_FROM,
+    BOUND_MODES,
     BUDGET_POLICIES,
     FAR_FROM,
     OPS,
@@ -800,6 +801,7 @@ def fields(scene: Scene) -> list[Field]:
     add(("sky", "ambient_from"), "choice", choices=AMBIENT_FROM)
     add(("floor", "enabled"), "bool")
     add(("floor", "height"), "float")
+    add(("floor", "closed_form"), "bool")
     colour(("floor", "color"))
     add(("shadows", "enabled"), "bool")
     add(("shadows", "kind"), "choice", choices=SHADOW_KINDS)
@@ -817,7 +819,7 @@ def fields(scene: Scene) -> list[Field]:
     add(("march", "max_distance"), "float", 1.0, minimum=0.0, above_minimum=True)
     add(("march", "far_from"), "choice", choices=FAR_FROM)
     add(("march", "budget"), "choice", choices=BUDGET_POLICIES)
-    add(("march", "bounds"), "bool")
+    add(("march", "bounds"), "choice", choices=BOUND_MODES)
     add(("outline", "enabled"), "bool")
     add(("outline", "width"), "float", _FINE, minimum=0.0, above_minimum=True)
     colour(("outline", "color"))

@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+import textwrap
 from collections.abc import Hashable
 from functools import lru_cache
 
@@ -29,7 +30,7 @@ from shadertoy_local.frame import UniformValue
 from shadertoy_local.scene.bounds import Bound
 from shadertoy_local.scene.catalog import library_file
 from shadertoy_local.scene.model import Scene, SceneError, SceneObject, Vec3
-from shadertoy_local.scene.plan import ObjectPlan, ScenePlan, plan_scene
+from shadertoy_local.scene.plan import BoundChoice, ObjectPlan, ScenePlan, choose_bounds, plan_scene
 
 FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
 # library_file reads every sdf/ file: remembered, so live_values (called per frame while a control moves) is cheap.
@@ -278,13 +279,14 @@ def _whole_shadow(s: Scene, origin: str, to_sun: str, v: _Values | None = None) 
     return f"rmHardShadow({origin}, {to_sun}, {tmin}, {tmax})"
 
 
-def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
-    """The bounds and what uses them (scene/plan.py): near() for map()'s skipping, the regions with the ray
-    intervals through them, the primary march with the analytic floor, the sun's shadow and the AO."""
+def _bounded_code(s: Scene, plan: ScenePlan, choice: BoundChoice, plane_h: str) -> list[str]:
+    """The bounds and what uses them (scene/plan.py): near() for map()'s skipping (the "regions" mode), the regions
+    with the ray intervals through them, the primary march with the closed-form floor, the sun's shadow and the AO."""
     lines = ["// ---- Bounds (scene/bounds.py, scene/plan.py): march only where something is. -D RM_BOUNDS=0 marches",
-             "// every ray whole and evaluates every object everywhere, as classic sphere tracing does."]
+             "// every ray whole (but for the floor in closed form, RM_FLOOR_CLOSED_FORM) and evaluates every object",
+             "// everywhere; -D RM_BOUND_MODE=RM_BOUND_REGIONS marches each region's interval apart."]
     skippable = [b for b in (plan.objects[i].bound for i in plan.skippable) if b is not None]
-    if skippable:
+    if skippable and choice.mode == "regions":
         lines += ["// The bounds of the objects map() may skip: a sphere (centre, radius) and a box [lo, hi] each, in",
                   "// world space, valid at every time; outside, the object's distance is at least the distance to the",
                   "// bound (over its slope, where that is not 1).",
@@ -305,14 +307,16 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
                   *_bound_arrays("REGION", regions),
                   "",
                   "// The ray's interval through region i, grown by pad and by the hit threshold there "
-                  "(raymarch/intervals.glsl).",
+                  "(raymarch/intervals.glsl);",
+                  "// exact with RM_BOUNDS 0 too, for the closed-form floor (what RM_BOUNDS turns off is below).",
                   "vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)", "{",
                   "    vec4 s = REGION_SPHERE[i];",
-                  "    return rmRayBound(ro, rd, s, REGION_LO[i], REGION_HI[i], pad + rmBoundPad(ro, s.xyz, s.w));",
+                  "    float grown = pad + rmBoundPad(ro, s.xyz, s.w);",
+                  "    return rmRayBoundExact(ro, rd, s, REGION_LO[i], REGION_HI[i], grown);",
                   "}", "",
                   "// Whether p is within `reach` of a region.",
                   "bool nearRegion(vec3 p, float reach)", "{",
-                  "    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {",
+                  "    for (int i = RM_BOUND_LOOP_ZERO; i < RM_BOUND_COUNT; i++) {",
                   "        if (rmBoundDistance(p, REGION_SPHERE[i], REGION_LO[i], REGION_HI[i]) < reach) return true;",
                   "    }", "    return false;", "}", ""]
     else:
@@ -320,14 +324,39 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
                   "vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad)", "{", "    return vec2(1.0, -1.0);", "}",
                   "",
                   "bool nearRegion(vec3 p, float reach)", "{", "    return false;", "}", ""]
+    lines += ["// The primary ray's one span: from where it first enters a region to where it last leaves one.",
+              "RMHit marchSpan(vec3 ro, vec3 rd, float tEnd, float pad)", "{",
+              "    vec2 span = rmBoundsSpan(ro, rd, RM_TMIN, tEnd, pad);",
+              "    RMHit h = RMHit(false, tEnd, 0, 0.0, false, false, 0.0, 1e30);",
+              "    if (span.y >= span.x) {",
+              "        float from = max(span.x, RM_TMIN);",
+              "        h = rmMarchSpan(ro, rd, from, min(span.y, tEnd), RM_MAX_STEPS, from <= RM_TMIN);",
+              "        if (!h.hit && !h.exhausted) h.t = tEnd;",
+              "    }",
+              "    rmKeepPrimary(h);",
+              "    return h;", "}", ""]
+    # Marching only inside the regions leaves the floor outside them unmarched: bounds on need the closed form.
+    on = "RM_BOUNDS && RM_FLOOR_CLOSED_FORM" if plan.analytic_floor else "RM_BOUNDS"
+    bounded_march = [f"#if {on} && RM_BOUND_MODE == RM_BOUND_REGIONS",
+                     f"    RMHit h = rmMarchBounded(ro, rd, RM_TMIN, tEnd, {outline_pad});",
+                     f"#elif {on}",
+                     f"    RMHit h = marchSpan(ro, rd, tEnd, {outline_pad});",
+                     "#else"]
     if plan.analytic_floor:
-        lines += ["// The primary ray: marched inside the regions up to the floor, which is hit in closed form where",
-                  "// no region covers it (its normal is then exactly up). onFloor: the hit is that closed-form one.",
+        lines += ["// The primary ray, up to the floor, which is hit in closed form where no region covers it (its",
+                  "// normal is then exactly up; onFloor says so). Without bounds a ray is marched from the camera,",
+                  "// but only up to its last region: past that it meets nothing but the floor (no region: no march).",
                   "RMHit marchScene(vec3 ro, vec3 rd, out bool onFloor)", "{",
                   f"    float tFloor = rmIntersectPlane(ro, rd, vec3(0.0, 1.0, 0.0), {plane_h});",
-                  "    bool analytic = tFloor > 0.0 && tFloor <= RM_TMAX && "
+                  "    bool analytic = RM_FLOOR_CLOSED_FORM != 0 && tFloor > 0.0 && tFloor <= RM_TMAX && "
                   f"!rmInBounds(ro, rd, tFloor, {outline_pad});",
-                  f"    RMHit h = rmMarchBounded(ro, rd, RM_TMIN, analytic ? tFloor : RM_TMAX, {outline_pad});",
+                  "    float tEnd = analytic ? tFloor : RM_TMAX;",
+                  *bounded_march,
+                  f"    vec2 span = rmBoundsSpan(ro, rd, RM_TMIN, tEnd, {outline_pad});",
+                  "    float tStop = analytic ? min(tEnd, span.y) : tEnd;   // past the last region: only the floor",
+                  "    RMHit h = analytic && span.y < span.x ? RMHit(false, tEnd, 0, 0.0, false, false, 0.0, 1e30)",
+                  "                                         : rmMarchRange(ro, rd, RM_TMIN, tStop);",
+                  "#endif",
                   "    onFloor = analytic && !h.hit && !h.exhausted;",
                   "    if (onFloor) {",
                   "        h = RMHit(true, tFloor, h.steps, 0.0, false, false, 0.0, h.closest);",
@@ -338,8 +367,11 @@ def _bounded_code(s: Scene, plan: ScenePlan, plane_h: str) -> list[str]:
         lines += ["// The primary ray: marched inside the regions only.",
                   "RMHit marchScene(vec3 ro, vec3 rd, out bool onFloor)", "{",
                   "    onFloor = false;",
-                  f"    return rmMarchBounded(ro, rd, RM_TMIN, RM_TMAX, {outline_pad});",
-                  "}", ""]
+                  "    float tEnd = RM_TMAX;",
+                  *bounded_march,
+                  "    RMHit h = rmMarch(ro, rd);",
+                  "#endif",
+                  "    return h;", "}", ""]
     if s.shadows.enabled:
         tmin, tmax = num(s.shadows.tmin), num(s.shadows.tmax)
         whole = _whole_shadow(s, "ro", "l")
@@ -422,22 +454,20 @@ def _compile(s: Scene, v: _Values) -> str:
         start = num(FAR)
     else:
         start = "p.y" if s.floor.height == 0.0 and not live else f"p.y - {v('floor_height', s.floor.height)}"
-    # The constant code derives its per-pixel values lazily, in map(), so sky pixels of a bounded march skip the
-    # trigonometry. The live code marches every ray, and calls animate() once at the top of mainImage: an
-    # animate() inlined into every map() call made it 3.7 times slower on llvmpipe (main.toml, 320x180).
-    lazy_animate = ["    animate();"] if e.animate and not live else []
-    # near() indexes the BOUND_* arrays by position among the objects that may be skipped.
-    skippable = plan.skippable
+    choice = BoundChoice("off", "the live variant marches every ray whole") if live else choose_bounds(s, plan)
+    # near() indexes the BOUND_* arrays by position among the objects that may be skipped: only the "regions" mode
+    # skips objects in map() (on the GPU the tests cost more than the evaluations they save: BENCHMARKS.md).
+    skippable = plan.skippable if choice.mode == "regions" else ()
     guards = [_guard(skippable.index(i), o) if i in skippable else "" for i, o in enumerate(plan.objects)]
     skip_note = ("; an object is evaluated only where its bound is near enough to matter (near())" if skippable
                  else "")
     map_fn = ["// The scene's distance: the objects combined in file order"
               + (", starting from the floor (so cuts carve it too)" if s.floor.enabled else "") + skip_note + ".",
-              "float map(vec3 p)", "{", *lazy_animate, f"    float d = {start};",
+              "float map(vec3 p)", "{", f"    float d = {start};",
               *(e.combine(obj, i, guards[i]) for i, obj in enumerate(s.objects)), "    return d;", "}", ""]
     floor_colour = v("floor_color", s.floor.color) if s.floor.enabled else vec((0.0, 0.0, 0.0))
     color_fn = ["// The colour at a surface point: the same combination, blending colours with the operators' weights.",
-                "vec3 sceneColor(vec3 p)", "{", *lazy_animate, f"    float d = {start};",
+                "vec3 sceneColor(vec3 p)", "{", f"    float d = {start};",
                 f"    vec3 col = {floor_colour};"]
     if s.objects:
         color_fn.append("    vec2 b;")
@@ -450,7 +480,12 @@ def _compile(s: Scene, v: _Values) -> str:
     defines = [f"#define RM_MAX_STEPS {v('march_max_steps', s.march.max_steps, integer=True)}",
                f"#define RM_TMAX {v('march_max_distance', s.march.max_distance)}",
                f"#define RM_FOCAL {v('camera_focal_length', s.camera.focal_length)}",
-               f"#define RM_BOUNDS {0 if live else int(s.march.bounds)}"]
+               f"#define RM_BOUNDS {int(choice.mode != 'off')}"]
+    if plan.regions is not None and not live:
+        mode = "RM_BOUND_REGIONS" if choice.mode == "regions" else "RM_BOUND_SPAN"
+        defines.append(f"#define RM_BOUND_MODE {mode}")
+        if plan.analytic_floor:
+            defines.append(f"#define RM_FLOOR_CLOSED_FORM {int(s.floor.closed_form)}")
     if s.march.epsilon is not None:
         defines += ["#define RM_EPS_PIXELS 0.0", f"#define RM_EPS_MIN {v('march_epsilon', s.march.epsilon)}"]
     # A step scale of 1 leaves RM_STEP_SCALE to [defines] (or the library): live code does so only where
@@ -484,11 +519,11 @@ def _compile(s: Scene, v: _Values) -> str:
     if s.lights:
         features.append(f"{len(s.lights)} point light{'s' if len(s.lights) != 1 else ''}")
     if plan.regions is not None:
-        features.append(f"bounds ({len(plan.regions)} region{'s' if len(plan.regions) != 1 else ''}"
-                        + (", the floor in closed form" if plan.analytic_floor else "") + ")")
-    elif skippable:
-        features.append("bounds for skipping objects (" + "; ".join(plan.notes) + ": rays are marched whole)")
-    bounded = [] if live else _bounded_code(s, plan, num(-s.floor.height))
+        features.append(f"{len(plan.regions)} bound region{'s' if len(plan.regions) != 1 else ''}"
+                        + (" and the floor in closed form" if plan.analytic_floor and s.floor.closed_form else ""))
+    how = f"Bounds: {choice.mode}" + (" (auto)" if s.march.bounds == "auto" else "") + f": {choice.reason}."
+    bounds_note = [] if live else [f"// {line}" for line in textwrap.wrap(_comment_text(how), 114)]
+    bounded = [] if live else _bounded_code(s, plan, choice, num(-s.floor.height))
 
     sun_direction = (f"normalize({v('sun_direction', s.sun.direction)})" if live
                      else vec(normalize(s.sun.direction)))
@@ -547,8 +582,7 @@ def _compile(s: Scene, v: _Values) -> str:
     off = s.camera.pixel_offset
     pixel = f"fragCoord + {v('camera_pixel_offset', off)}" if any(off) or live else "fragCoord"
     if plan.regions is not None:
-        march = ["#if RM_BOUNDS", "    bool onFloor;", "    RMHit h = marchScene(ro, rd, onFloor);", "#else",
-                 "    bool onFloor = false;", "    RMHit h = rmMarch(ro, rd);", "#endif"]
+        march = ["    bool onFloor;", "    RMHit h = marchScene(ro, rd, onFloor);"]
         normal = ["        vec3 n = onFloor ? vec3(0.0, 1.0, 0.0) : rmNormal(p, h.t);",
                   "        rmKeepNormal(n);"]
     else:
@@ -566,7 +600,7 @@ def _compile(s: Scene, v: _Values) -> str:
     main = [
         "void mainImage(out vec4 fragColor, in vec2 fragCoord)",
         "{",
-        *(["    animate();"] if e.animate and live else []),
+        *(["    animate();"] if e.animate else []),
         f"    vec3 ro = {v('camera_position', s.camera.position)};",
         f"    mat3 ca = setCamera(ro, {v('camera_target', s.camera.target)}, {roll});",
         f"    vec3 rd = rayDirection(ca, {pixel}, iResolution.xy, RM_FOCAL);",
@@ -603,6 +637,7 @@ def _compile(s: Scene, v: _Values) -> str:
                  "Edit this GLSL freely,",
                  "// or edit the scene file and compile again. Only what the scene uses is here: "
                  + ", ".join(features) + ".",
+                 *bounds_note,
                  "",
                  "// March settings: -D NAME=VALUE on the command line overrides them (see raymarch/config.glsl).",
                  *(line for d in defines for line in _guarded(d))]
@@ -615,17 +650,10 @@ def _compile(s: Scene, v: _Values) -> str:
         *([f"#define SUN_POSITION {sun_position}"] if s.sun.position is not None else []),
         "",
     ]
-    if not e.animate:
-        animate_fn = []
-    elif live:
-        animate_fn = ["// The values derived once per pixel, by mainImage: positions base + amplitude * sin(speed *",
-                      "// iTime), and the inverse rotations (quat.glsl).",
-                      *e.globals, "void animate()", "{", *e.animate, "}", ""]
-    else:
-        animate_fn = ["// Animated positions and rotations: base + amplitude * sin(speed * iTime), once per pixel, "
-                      "when",
-                      "// the pixel first evaluates an object (sky pixels of a bounded march never do: no "
-                      "trigonometry).",
-                      *e.globals, "bool gAnimated = false;", "void animate()", "{", "    if (gAnimated) return;",
-                      "    gAnimated = true;", *e.animate, "}", ""]
+    # animate() runs once, at the top of mainImage: called lazily from map() (so that sky pixels skip the
+    # trigonometry) it was slower on the GPU and on llvmpipe, and inlined into every map() call 3.7x slower.
+    animate_fn = [] if not e.animate else [
+        "// The values derived once per pixel, by mainImage: positions base + amplitude * sin(speed * iTime), and the",
+        "// inverse rotations (quat.glsl).",
+        *e.globals, "void animate()", "{", *e.animate, "}", ""]
     return "\n".join([*header, *animate_fn, *objects, *bounded, *map_fn, *color_fn, *sky_fn, *main]) + "\n"

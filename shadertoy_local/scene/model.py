@@ -35,6 +35,10 @@ SHADOW_KINDS = ("soft", "hard")
 AMBIENT_FROM = ("normal", "view")        # which direction the sky colour of a surface's ambient light is taken in
 FAR_FROM = ("camera", "origin")          # what the far plane's distance is measured from
 BUDGET_POLICIES = ("best", "miss", "last")  # a primary ray that runs out of steps (raymarch/config.glsl)
+# How a compiled scene uses its objects' bounds (scene/plan.py choose_bounds): "auto" chooses per scene; "span" marches
+# each primary ray from its first entry into a bound to its last exit; "regions" marches each bound's interval apart
+# and skips far objects in map(); "off" marches every ray whole. true and false read as "auto" and "off".
+BOUND_MODES = ("auto", "span", "regions", "off")
 
 
 class SceneError(ProjectError):
@@ -90,6 +94,7 @@ class Floor:
     enabled: bool = False
     height: float = 0.0
     color: Vec3 = (0.5, 0.5, 0.5)
+    closed_form: bool = True   # rays that meet no bound before the floor hit it exactly, unmarched (scene/plan.py)
 
 
 @dataclass(frozen=True)
@@ -116,7 +121,7 @@ class March:
     max_distance: float = 1000.0   # rays stop here
     far_from: str = "camera"       # the far plane is a distance along the ray, or |p| from the world origin
     budget: str = "best"           # a ray that runs out of steps: best candidate, miss, or hit at the last t
-    bounds: bool = True            # march only inside the objects' bounds, the floor in closed form (scene/plan.py)
+    bounds: str = "auto"           # BOUND_MODES: how rays use the objects' bounds
 
 
 @dataclass(frozen=True)
@@ -169,8 +174,9 @@ class Scene:
     defines: tuple[tuple[str, str], ...] = ()      # [defines]: library options, NAME = value, in file order
 
     def without_bounds(self) -> Scene:
-        """The same scene with `[march] bounds = false`: every ray marched whole (scene/plan.py is not used)."""
-        return replace(self, march=replace(self.march, bounds=False))
+        """The same scene marched as classic sphere tracing does: `[march] bounds = "off"` and `[floor] closed_form =
+        false`, so every ray is marched whole and map() never skips an object."""
+        return replace(self, march=replace(self.march, bounds="off"), floor=replace(self.floor, closed_form=False))
 
     @property
     def animated(self) -> bool:
@@ -400,6 +406,13 @@ def _wave(t: _Table, key: str) -> Wave:
     return out
 
 
+def _bound_mode(m: _Table) -> str:
+    """[march] bounds: one of BOUND_MODES, or true / false (the form before the modes) for "auto" / "off"."""
+    if isinstance(m._get("bounds"), bool):
+        return "auto" if m.boolean("bounds", True) else "off"
+    return m.choice("bounds", BOUND_MODES, "auto")
+
+
 def _read(top: _Table, path: FilePath | None) -> Scene:
     name = top.text("name", path.stem if path else "scene")
     c = top.table("camera")
@@ -437,7 +450,8 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
               k.number("ambient", Sky.ambient, minimum=0.0), k.choice("ambient_from", AMBIENT_FROM, "normal"))
     k.done()
     f = top.table("floor")
-    floor = Floor(f.boolean("enabled", top.has("floor")), f.number("height", 0.0), f.color("color", Floor.color))
+    floor = Floor(f.boolean("enabled", top.has("floor")), f.number("height", 0.0), f.color("color", Floor.color),
+                  f.boolean("closed_form", Floor.closed_form))
     f.done()
     sh = top.table("shadows")
     shadows = Shadows(sh.boolean("enabled", True), sh.choice("kind", SHADOW_KINDS, "soft"),
@@ -456,7 +470,7 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
                   m.number("omega", 1.0, minimum=1.0, maximum=2.0) if m.has("omega") else None,
                   m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0),
                   m.choice("far_from", FAR_FROM, "camera"), m.choice("budget", BUDGET_POLICIES, "best"),
-                  m.boolean("bounds", True))
+                  _bound_mode(m))
     m.done()
     o = top.table("outline")
     outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05, above=0.0),

@@ -81,3 +81,41 @@ def plan_scene(scene: Scene) -> ScenePlan:
         notes.append("an intersection ends the floor as a plane, so it is marched")
     return ScenePlan(tuple(objects), None if regions is None else tuple(regions), floor and regions is not None,
                      tuple(notes))
+
+
+@dataclass(frozen=True)
+class BoundChoice:
+    mode: str      # "span", "regions" or "off" (model.BOUND_MODES without "auto")
+    reason: str    # why, for the generated code's header
+
+
+def _contains(bound: Bound, p: tuple[float, float, float]) -> bool:
+    inside_sphere = sum((a - c) ** 2 for a, c in zip(p, bound.center, strict=True)) <= bound.radius ** 2
+    return inside_sphere and all(lo <= a <= hi for a, lo, hi in zip(p, bound.lo, bound.hi, strict=True))
+
+
+def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
+    """How the compiled scene uses its bounds: the scene's `[march] bounds`, or for "auto" the cost model below,
+    from GPU measurements (BENCHMARKS.md, "GPU-first marching"; the same order on llvmpipe). On the GPU a ray's
+    cost is its warp's slowest lane, and per-step bookkeeping is paid by every lane: a bounded march wins where it
+    removes whole stretches of marching for every ray, and loses where the rays start inside the bounds anyway.
+    - no regions (an object without a bound), or a floor that is marched: nothing to clip rays to, so "off";
+    - the camera inside a region: every primary ray starts in a bound and is marched from t = 0 whatever, and
+      the bound tests cost more than the shading they save (the camera-inside room: 0.92x of "off");
+    - otherwise "span": one march per primary ray from its first entry into a region to its last exit. It beat
+      "regions" (each interval marched apart, far objects skipped in map() by near()) on every bounded scene
+      measured, under both pipelines: the per-object near() tests and the nested interval loop cost the GPU more
+      than the map() calls they save."""
+    asked = scene.march.bounds
+    if asked != "auto":
+        return BoundChoice(asked, f'the scene asks for bounds = "{asked}"')
+    if plan.regions is None:
+        return BoundChoice("off", "; ".join(plan.notes) + ": no region to clip rays to")
+    if plan.analytic_floor and not scene.floor.closed_form:
+        return BoundChoice("off", "the floor is marched ([floor] closed_form = false), and it lies on every ray")
+    inside = [i for i, r in enumerate(plan.regions) if _contains(r, scene.camera.position)]
+    if inside:
+        return BoundChoice("off", f"the camera is inside region {inside[0]}: every primary ray would be marched from "
+                                  "its start, and the bound tests cost more than they save")
+    return BoundChoice("span", "the camera is outside every region: each primary ray is marched from where it "
+                               "first enters a region to where it last leaves one")

@@ -18,12 +18,15 @@ float rmIntersectPlane(vec3 ro, vec3 rd, vec3 n, float h)
 // The sphere of radius r at the origin: vec2(t entering, t leaving), or vec2(-1) if the line misses it.
 vec2 rmIntersectSphere(vec3 ro, vec3 rd, float r)
 {
+    // The squared half chord from q, the ray's point nearest the centre: it errs by ulps of |ro| times r, so t is
+    // within 16 ulps of |ro| + r away from tangent rays (tests/test_bound_stability.py). b^2 - (|ro|^2 - r^2)
+    // would cancel ulps of |ro|^2, which outgrow r^2 some 3000 radii away: the sphere is lost.
     float b = dot(ro, rd);
-    float c = dot(ro, ro) - r * r;
-    float disc = b * b - c;
-    if (disc < 0.0) return vec2(-1.0);
-    float s = sqrt(disc);
-    return vec2(-b - s, -b + s);
+    vec3 q = ro - b * rd;
+    float h = r * r - dot(q, q);
+    if (h < 0.0) return vec2(-1.0);
+    h = sqrt(h);
+    return vec2(-b - h, -b + h);
 }
 
 // The box of half size b at the origin: vec2(t entering, t leaving) (entering < 0 when ro is inside),

@@ -24,27 +24,52 @@
 #ifndef RM_BOUNDS
 #define RM_BOUNDS 1
 #endif
+// Where the loops over the bounds start. 0 lets the compiler unroll them: the bound arrays then fold into
+// constants, where a rolled loop indexes them per thread (on an H100 that made a bounded course scene up to 3x
+// slower). They call no map(), so unrolling costs little compile time.
+#ifndef RM_BOUND_LOOP_ZERO
+#define RM_BOUND_LOOP_ZERO 0
+#endif
+// How a compiled scene's primary ray uses the bounds (its RM_BOUND_MODE): one march from the first entry into a
+// bound to the last exit, or each bound's interval marched apart (rmMarchBounded).
+#define RM_BOUND_SPAN 1
+#define RM_BOUND_REGIONS 2
 
-// The ray's interval through a bound: the sphere (centre, radius) = s and the box [lo, hi], each grown by pad;
-// vec2(1, -1) when the ray misses it or the bound lies behind. With RM_BOUNDS 0, the whole ray.
+// The ray's interval through a bound: the sphere (centre, radius) = s and the box [lo, hi], each grown by pad
+// and by a rounding margin, so float32 never shrinks it; vec2(1, -1) when the ray misses it or the bound lies
+// behind. Whatever RM_BOUNDS says: for code that must know where the bounds are with the bounds off (a compiled
+// scene's closed-form floor).
+vec2 rmRayBoundExact(vec3 ro, vec3 rd, vec4 s, vec3 lo, vec3 hi, float pad)
+{
+    // The rounding margin: each float32 step here (ro minus a centre, the closest approach, the slabs) and in the
+    // march (p = ro + rd t, map() near the bound) errs by a few ulps of the magnitudes involved, t included
+    // (t <= |ro - centre| + radius): at most 29 ulps of their sum in all (counted in tests/test_bound_stability.py;
+    // 2 measured). Growing both shapes by 32 moves each end out along the ray by at least as much.
+    float scale = length(ro) + length(s.xyz) + s.w + length(max(abs(lo), abs(hi))) + pad;
+    float grow = pad + 32.0 * 1.1920929e-7 * scale;
+    vec2 sphere = rmIntersectSphere(ro - s.xyz, rd, s.w + grow);
+    vec2 box = rmIntersectBox(ro - 0.5 * (lo + hi), rd, 0.5 * (hi - lo) + grow);
+    vec2 both = vec2(max(sphere.x, box.x), min(sphere.y, box.y));
+    return (sphere.y < 0.0 || box.y < 0.0 || both.y < both.x) ? vec2(1.0, -1.0) : both;
+}
+
+// rmRayBoundExact, or with RM_BOUNDS 0 the whole ray.
 vec2 rmRayBound(vec3 ro, vec3 rd, vec4 s, vec3 lo, vec3 hi, float pad)
 {
 #if RM_BOUNDS
-    vec2 sphere = rmIntersectSphere(ro - s.xyz, rd, s.w + pad);
-    vec2 box = rmIntersectBox(ro - 0.5 * (lo + hi), rd, 0.5 * (hi - lo) + pad);
-    vec2 both = vec2(max(sphere.x, box.x), min(sphere.y, box.y));
-    return (sphere.y < 0.0 || box.y < 0.0 || both.y < both.x) ? vec2(1.0, -1.0) : both;
+    return rmRayBoundExact(ro, rd, s, lo, hi, pad);
 #else
     return vec2(0.0, 1e30);
 #endif
 }
 
 // How much to grow a bound seen from ro so that rays the march would count as hits (within the hit threshold at
-// that distance, rmHitEps) still enter it: twice the threshold at the bound's far side.
+// that distance, rmHitEps) still enter it: twice the threshold at the bound's far side. (Rounding: rmRayBound.)
 float rmBoundPad(vec3 ro, vec3 centre, float radius)
 {
     float far = distance(ro, centre) + radius;
-    return 2.0 * rmHitEps(far, centre + vec3(radius));
+    // The threshold's ulp floor at the bound's point farthest from the origin, |centre| + radius away.
+    return 2.0 * rmHitEps(far, vec3(length(centre) + radius, 0.0, 0.0));
 }
 
 // The distance from p to a bound (<= 0 inside): the larger of the sphere's and the box's, both lower bounds.
@@ -63,7 +88,7 @@ vec2 rmBoundInterval(int i, vec3 ro, vec3 rd, float pad);
 vec2 rmNextInterval(vec3 ro, vec3 rd, float t, float pad)
 {
     vec2 next = vec2(1e30, -1.0);
-    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {
+    for (int i = RM_BOUND_LOOP_ZERO; i < RM_BOUND_COUNT; i++) {
         vec2 s = rmBoundInterval(i, ro, rd, pad);
         if (s.y >= s.x && s.y > t && s.x < next.x) next = s;
     }
@@ -74,7 +99,7 @@ vec2 rmNextInterval(vec3 ro, vec3 rd, float t, float pad)
 vec2 rmBoundsSpan(vec3 ro, vec3 rd, float tmin, float tmax, float pad)
 {
     vec2 span = vec2(1e30, -1e30);
-    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {
+    for (int i = RM_BOUND_LOOP_ZERO; i < RM_BOUND_COUNT; i++) {
         vec2 s = rmBoundInterval(i, ro, rd, pad);
         if (s.y >= s.x && s.y >= tmin && s.x <= tmax) span = vec2(min(span.x, s.x), max(span.y, s.y));
     }
@@ -84,7 +109,7 @@ vec2 rmBoundsSpan(vec3 ro, vec3 rd, float tmin, float tmax, float pad)
 // Whether the point at t along the ray lies in a bound (grown by pad).
 bool rmInBounds(vec3 ro, vec3 rd, float t, float pad)
 {
-    for (int i = RM_ZERO; i < RM_BOUND_COUNT; i++) {
+    for (int i = RM_BOUND_LOOP_ZERO; i < RM_BOUND_COUNT; i++) {
         vec2 s = rmBoundInterval(i, ro, rd, pad);
         if (s.x <= t && t <= s.y) return true;
     }
