@@ -48,7 +48,9 @@ def configs() -> dict[str, dict[str, str]]:
     - off: the library's march rules (bounded_march.library_march) with the bounds off; the floor in closed form
       where no bound is in the way (the scene's default), so that its image is what the bounds must not change;
     - default: the library's march rules and the scene's own bounds choice (scene/plan.py choose_bounds);
-    - default_classic: classic's march rules with the scene's bounds and closed-form floor: the bounds alone.
+    - default_classic: classic's march rules with the scene's bounds and closed-form floor: the bounds alone;
+    - default_omega1, default_steps128: the default with one of the library's rules changed (over-relaxation off;
+      half the step budget), to see what each costs on the GPU.
     """
     from shadertoy_local.measure.accuracy import CLASSIC
 
@@ -58,6 +60,8 @@ def configs() -> dict[str, dict[str, str]]:
         "off": {**lib, "RM_BOUNDS": "0"},
         "default": dict(lib),
         "default_classic": {**CLASSIC, "RM_FLOOR_CLOSED_FORM": "1"},
+        "default_omega1": {**lib, "RM_OMEGA": "1.0"},
+        "default_steps128": {**lib, "RM_MAX_STEPS": "128"},
     }
 
 
