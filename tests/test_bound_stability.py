@@ -395,6 +395,25 @@ def to_8bit(color: np.ndarray) -> np.ndarray:
     return np.round(np.clip(color, 0.0, 1.0) * 255.0).astype(np.int32)
 
 
+def rim_band(c: Case, rd: np.ndarray) -> np.ndarray:
+    """The pixels whose hit or miss either march may decide either way: a ray whose closest approach to a sphere
+    is about the hit threshold away from its surface. A ray that passes nearer meets a stretch where map() is
+    below the threshold, long next to its steps, and hits; one that passes farther misses; in between it hits where
+    a sample happens to fall, and the two marches' samples fall elsewhere. The band: closest approach (float64)
+    within a quarter of the threshold plus the rounding of p = ro + rd t, 2 EPS (|ro| + t), of the threshold. At
+    1e5 the threshold is its ulp floor, 3 pixels wide, and the band about 2 pixels on either side of it (NVIDIA's
+    two marches were measured to disagree on 18 rim pixels; the band is then 9 % of the image). The plate (no
+    closed form here) is judged everywhere."""
+    if c.reach == math.sqrt(2.0):   # thin_plate
+        return np.zeros(rd.shape[:2], bool)
+    oc = c.target - c.eye                                   # the sphere's centre is the camera's target
+    along = rd @ oc                                         # t of the closest approach
+    radius = -float(c.distance(c.target[None])[0])
+    miss = np.linalg.norm(oc - along[..., None] * rd, axis=-1) - radius
+    threshold = hit_threshold(along, c.focal, c.reach)
+    return np.abs(miss - threshold) <= 0.25 * threshold + 2.0 * EPS * (np.linalg.norm(c.eye) + along)
+
+
 CASES = [("far_and_small", r) for r in (1e1, 1e2, 1e3, 6e3, 1e4, 1e5)] + [
     (case, r) for case in ("tiny_sphere", "thin_plate") for r in (1e1, 1e2, 1e3, 1e4, 1e5)]
 
@@ -426,12 +445,14 @@ def test_bounded_march_draws_what_the_whole_ray_march_draws(ctx, tmp_path, case,
     where = f"{case} at distance / size {ratio:g}"
     hits = {on: int(np.sum(t[on] >= 0.0)) for on in t}
     assert hits["0"] >= c.least, f"{where}: the whole-ray march hits only {hits['0']} pixels"
-    off = np.abs(color["1"] - color["0"]).max(axis=-1) > 1
-    assert off.mean() <= 0.001, (f"{where}: {int(off.sum())} pixels differ by more than 1/255; hits: "
-                                 f"{hits['1']} bounded, {hits['0']} whole")
     w, h = SIZE
     xs, ys = np.meshgrid(np.arange(w) + 0.5, h - np.arange(h) - 0.5)
     rd = rayDirection(setCamera(c.eye, c.target, 0.0), np.stack([xs, ys], axis=-1), SIZE, c.focal)
+    off = np.abs(color["1"] - color["0"]).max(axis=-1) > 1
+    judged = ~rim_band(c, rd)
+    assert judged.mean() > 0.85, f"{where}: only {100 * judged.mean():.1f} % of the pixels can be judged"
+    assert off[judged].mean() <= 0.001, (f"{where}: {int(off[judged].sum())} pixels differ by more than 1/255 "
+                                         f"off the rim; hits: {hits['1']} bounded, {hits['0']} whole")
     for on, name in (("1", "bounded"), ("0", "whole-ray")):
         hit = t[on] >= 0.0
         depth = t[on][hit]
