@@ -4,9 +4,10 @@ measured side by side in one run:
 
 - classic: classic sphere tracing (shadertoy_local.measure.accuracy.CLASSIC: omega 1, hit at 1e-4 t, 128 steps,
   no refinement, a miss when the budget runs out), every ray marched whole (RM_BOUNDS 0);
-- unbounded: the compiled scene with RM_BOUNDS 0 (the compiled scene before bounds) and the library's march settings
-  (footprint hit test, over-relaxation, refinement, 256 steps: library_march() says why);
-- bounded: the same with RM_BOUNDS 1 (bounds, analytic floor, pruned map()), as scenes now compile;
+- unbounded: the compiled scene with RM_BOUNDS 0 and the library's march settings (footprint hit test,
+  over-relaxation, refinement, 256 steps: library_march() says why); the floor stays in closed form where a ray
+  has left every bound ([floor] closed_form), as the bounds-off image the bounds must not change;
+- bounded: the same with RM_BOUNDS 1, as scenes compile (the scene's own bounds choice, scene/plan.py);
 - bounded_classic: classic's settings with RM_BOUNDS 1: the bounds alone, at classic's own hit threshold, so that
   the comparison with classic is at equal threshold as well as at the quality target.
 

@@ -651,7 +651,8 @@ def _compile(s: Scene, v: _Values) -> str:
         "",
     ]
     # animate() runs once, at the top of mainImage: called lazily from map() (so that sky pixels skip the
-    # trigonometry) it was slower on the GPU and on llvmpipe, and inlined into every map() call 3.7x slower.
+    # trigonometry) it was slower on the GPU (BENCHMARKS.md), and inlined into every map() call 3.7x slower on
+    # llvmpipe.
     animate_fn = [] if not e.animate else [
         "// The values derived once per pixel, by mainImage: positions base + amplitude * sin(speed * iTime), and the",
         "// inverse rotations (quat.glsl).",

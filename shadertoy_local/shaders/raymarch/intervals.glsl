@@ -25,8 +25,8 @@
 #define RM_BOUNDS 1
 #endif
 // Where the loops over the bounds start. 0 lets the compiler unroll them: the bound arrays then fold into
-// constants, where a rolled loop indexes them per thread (on an H100 that made a bounded course scene up to 3x
-// slower). They call no map(), so unrolling costs little compile time.
+// constants, where a rolled loop indexes them per thread (on an H200 that made the bounded course scenes 1.3x to
+// 4.7x slower, BENCHMARKS.md). They call no map(), so unrolling costs little compile time.
 #ifndef RM_BOUND_LOOP_ZERO
 #define RM_BOUND_LOOP_ZERO 0
 #endif
