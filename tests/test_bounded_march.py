@@ -235,6 +235,9 @@ def test_bounds_modes_from_the_scene_file(session_ctx):
     assert "#define RM_BOUND_MODE RM_BOUND_REGIONS" in glsl and "near(" in glsl
     assert "Bounds: regions: the scene asks for" in glsl
     assert parse_scene_text(_with_march(path, "bounds = true"), "u.toml", fmt="toml").march.bounds == "auto"
+    mod = parse_scene_text(_with_march(COURSE / "mod.toml", 'bounds = "span"'), "mod-span.toml", fmt="toml")
+    header = " ".join(compile_scene(mod).splitlines()[:6])
+    assert "Bounds: off:" in header and "no region to clip rays to" in header   # nothing to span: said, not faked
     marched = parse_scene_text(path.read_text(encoding="utf-8") + "", "u.toml", fmt="toml")
     marched = dataclasses.replace(marched, floor=dataclasses.replace(marched.floor, closed_form=False))
     text = compile_scene(marched)

@@ -2,7 +2,8 @@
 
 map() lists the scene's objects in file order, each a small function with its constants folded (positions,
 inverse rotation matrices, arguments); animated positions and rotations are computed once per pixel in animate(),
-called by map() and sceneColor() the first time a pixel needs them (a ray that crosses no bound never does).
+called at the top of mainImage. How rays use the objects' bounds is chosen per scene (scene/plan.py
+choose_bounds) and said in the header.
 Only the library files the scene needs are included (one per primitive used), and disabled features (floor,
 shadows, AO, outline, repetition, lights) leave no code behind. The output is meant to be read and edited.
 

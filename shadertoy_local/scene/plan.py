@@ -107,12 +107,20 @@ def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
       measured, under both pipelines: the per-object near() tests and the nested interval loop cost the GPU more
       than the map() calls they save."""
     asked = scene.march.bounds
-    if asked != "auto":
-        return BoundChoice(asked, f'the scene asks for bounds = "{asked}"')
+    whole = None   # why no ray can be clipped to the regions, if none can
     if plan.regions is None:
-        return BoundChoice("off", "; ".join(plan.notes) + ": no region to clip rays to")
-    if plan.analytic_floor and not scene.floor.closed_form:
-        return BoundChoice("off", "the floor is marched ([floor] closed_form = false), and it lies on every ray")
+        whole = "; ".join(plan.notes) + ": no region to clip rays to"
+    elif plan.analytic_floor and not scene.floor.closed_form:
+        whole = "the floor is marched ([floor] closed_form = false), and it lies on every ray"
+    if asked == "off":
+        return BoundChoice("off", 'the scene asks for bounds = "off"')
+    if asked == "regions":   # map() may still skip far objects where the rays are marched whole
+        return BoundChoice("regions", 'the scene asks for bounds = "regions"'
+                           + (f" (rays marched whole: {whole})" if whole else ""))
+    if whole:
+        return BoundChoice("off", whole)
+    if asked == "span":
+        return BoundChoice("span", 'the scene asks for bounds = "span"')
     inside = [i for i, r in enumerate(plan.regions) if _contains(r, scene.camera.position)]
     if inside:
         return BoundChoice("off", f"the camera is inside region {inside[0]}: every primary ray would be marched from "
