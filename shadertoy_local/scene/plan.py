@@ -117,8 +117,8 @@ def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
     if asked == "regions":   # map() may still skip far objects where the rays are marched whole
         return BoundChoice("regions", 'the scene asks for bounds = "regions"'
                            + (f" (rays marched whole: {whole})" if whole else ""))
-    if whole:
-        return BoundChoice("off", whole)
+    if whole or plan.regions is None:
+        return BoundChoice("off", whole or "no region")
     if asked == "span":
         return BoundChoice("span", 'the scene asks for bounds = "span"')
     inside = [i for i, r in enumerate(plan.regions) if _contains(r, scene.camera.position)]
