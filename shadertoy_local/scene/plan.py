@@ -96,16 +96,16 @@ def _contains(bound: Bound, p: tuple[float, float, float]) -> bool:
 
 def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
     """How the compiled scene uses its bounds: the scene's `[march] bounds`, or for "auto" the cost model below,
-    from GPU measurements (BENCHMARKS.md, "GPU-first marching"; the same order on llvmpipe). On the GPU a ray's
+    from GPU measurements (BENCHMARKS.md, "GPU-first marching"). On the GPU a ray's
     cost is its warp's slowest lane, and per-step bookkeeping is paid by every lane: a bounded march wins where it
     removes whole stretches of marching for every ray, and loses where the rays start inside the bounds anyway.
     - no regions (an object without a bound), or a floor that is marched: nothing to clip rays to, so "off";
     - the camera inside a region: every primary ray starts in a bound and is marched from t = 0 whatever, and
-      the bound tests cost more than the shading they save (the camera-inside room: 0.92x of "off");
-    - otherwise "span": one march per primary ray from its first entry into a region to its last exit. It beat
-      "regions" (each interval marched apart, far objects skipped in map() by near()) on every bounded scene
-      measured, under both pipelines: the per-object near() tests and the nested interval loop cost the GPU more
-      than the map() calls they save."""
+      the bound tests cost more than they save (the camera-inside room: 0.92x of "off" on an H100);
+    - otherwise "span": one march per primary ray from its first entry into a region to its last exit. It was
+      faster than "regions" (each interval marched apart), or within 1 %, on every bounded scene measured, under
+      both pipelines, and the per-object near() tests that "regions" adds to map() cost the GPU more than the
+      map() calls they save."""
     asked = scene.march.bounds
     whole = None   # why no ray can be clipped to the regions, if none can
     if plan.regions is None:

@@ -64,7 +64,7 @@ vec2 rmRayBound(vec3 ro, vec3 rd, vec4 s, vec3 lo, vec3 hi, float pad)
 }
 
 // How much to grow a bound seen from ro so that rays the march would count as hits (within the hit threshold at
-// that distance, rmHitEps) still enter it: twice the threshold at the bound's far side. (Rounding: rmRayBound.)
+// that distance, rmHitEps) still enter it: twice the threshold at the bound's far side. (Rounding: rmRayBoundExact.)
 float rmBoundPad(vec3 ro, vec3 centre, float radius)
 {
     float far = distance(ro, centre) + radius;
