@@ -79,8 +79,8 @@ def test_compile_error_exit_1_with_located_diagnostic(tmp_path, session_ctx):
     bad = tmp_path / "bad.glsl"
     bad.write_text("// comment\nvoid mainImage(out vec4 c, in vec2 p) { c = vec4(undefined_name); }\n")
     proc = run_cli("render", str(bad), "-o", str(tmp_path / "x.png"))
-    caret = ["^"] if "Mesa" in session_ctx.info["GL_VERSION"] else []  # only Mesa reports columns
-    assert_clean_failure(proc, 1, f"{bad}:2", "undefined_name", "void mainImage(out vec4 c", *caret)
+    # Mesa reports the column; on NVIDIA and ANGLE the tool finds it from the name the message gives.
+    assert_clean_failure(proc, 1, f"{bad}:2:50", "undefined_name", "void mainImage(out vec4 c", "^")
     assert not (tmp_path / "x.png").exists()
 
 

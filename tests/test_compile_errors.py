@@ -1,5 +1,6 @@
-"""Real compile errors map to the right file, line and column (the column where the driver gives one:
-Mesa does, NVIDIA and ANGLE do not).
+"""Real compile errors map to the right file, line and column: Mesa gives the column; NVIDIA and ANGLE give lines
+only, and the tool finds the column of the token their message names (diagnostics.token_column), so both cases
+here read the same on every driver.
 
 Mesa reports source-string 0 for semantic errors whatever `#line` said, so each case is tried with a
 syntax error and with a semantic error, in the main file, an included file, a nested include, after an
@@ -22,10 +23,9 @@ ERRORS = {
 
 
 @pytest.fixture
-def col(ctx):
-    """col(c) is the column to expect: c on drivers that report columns (Mesa), None on the others."""
-    has_columns = "Mesa" in ctx.info["GL_VERSION"]
-    return lambda c: c if has_columns else None
+def col():
+    """col(c) is the column to expect: c on every driver (Mesa reports it, the tool finds it on the others)."""
+    return lambda c: c
 
 
 def compile_errors(ctx, source: ShaderSource, **kw) -> list:

@@ -39,7 +39,7 @@ def read_log(name: str) -> str:
     return "".join(line for line in (LOGS / name).read_text().splitlines(True) if not line.startswith("# "))
 
 
-def test_nvidia_log_has_codes_and_no_columns():
+def test_nvidia_log_has_codes_and_columns_from_the_tokens_it_names():
     # The files as scripts/capture_driver_logs.py compiled them on the NVIDIA machine.
     lm = LineMap()
     lm.add_file("<shadertoy header>", ["h"] * 20)
@@ -47,8 +47,10 @@ def test_nvidia_log_has_codes_and_no_columns():
     lm.add_file("main.glsl", ['#include "inc.glsl"', "", "float y = nope;", "void mainImage(...)"])
     lm.add_file("inc.glsl", ["// inc", "float inc_broken = 2;"])
     diags = map_diagnostics(parse_log(read_log("nvidia.txt")), lm)
+    # NVIDIA prints no column: the one of the name it reports is found in the line (C1503 names "nope"); a message
+    # that names no token of the line (an implicit cast, the host's main) gets none.
     assert [(d.path, d.line, d.column, d.severity) for d in diags] == [
-        ("inc.glsl", 2, None, "error"), ("main.glsl", 3, None, "error"), ("<shadertoy main>", 2, None, "error")]
+        ("inc.glsl", 2, None, "error"), ("main.glsl", 3, 11, "error"), ("<shadertoy main>", 2, None, "error")]
     assert diags[1].message == 'C1503: undefined variable "nope"'
     # Locations inside a message are mapped too.
     assert diags[2].message == 'C1013: function "main" is already defined at main.glsl:1'
@@ -59,6 +61,7 @@ def test_angle_amd_log_and_unknown_lines_kept_raw():
     assert [(d.path, d.line, d.severity) for d in diags[:3]] == [
         ("main.glsl", 3, "error"), ("lib/b.glsl", 2, "error"), ("main.glsl", 1, "warning")]
     assert diags[0].message == "'undefined_thing' : undeclared identifier"
+    assert [d.column for d in diags[:3]] == [20, None, None]   # found for the undeclared name only
     # The summary line has no location: shown as it is, never dropped.
     assert diags[3].path is None and diags[3].message == "ERROR: 2 compilation errors.  No code generated."
 
@@ -100,3 +103,22 @@ def test_source_column_undoes_glcpp_whitespace_and_comment_collapse():
     assert source_column(["a // tail"], 2) == (0, 2)
     # Code after a comment that spans lines is reported on the comment's first line.
     assert source_column(["/* starts", "   ends */   float x = 1;"], 12) == (1, 24)
+
+
+def test_token_column_finds_the_named_token_as_mesa_would_place_it():
+    """The messages as NVIDIA and ANGLE print them (tests/logs; NVIDIA's syntax error as its compiler words it)
+    against the columns Mesa reports for the same errors (tests/test_compile_errors.py: 16 and 21)."""
+    from shadertoy_local.source.diagnostics import token_column
+
+    semantic, syntax = "float broken = missing_name;", "float broken = 1.0 +;"
+    assert token_column('C1503: undefined variable "missing_name"', semantic) == 16
+    assert token_column("'missing_name' : undeclared identifier", semantic) == 16
+    assert token_column('C0000: syntax error, unexpected \';\', expecting "::" at token ";"', syntax) == 21
+    assert token_column("';' : syntax error", syntax) == 21
+    # The name itself, not a longer one or a member of another; a member when that is all the line has.
+    assert token_column('C1503: undefined variable "x"', "float y = v.x + xx + x; // x") == 22
+    assert token_column('C1503: undefined variable "q"', "float y = v.q;") == 13
+    # Nothing to point at: no such token in the line, only in its comment, or a message that names none.
+    assert token_column('C1503: undefined variable "gone"', "float y = 1.0; // gone") is None
+    assert token_column('C7011: implicit cast from "int" to "float"', "float a = 2;") is None
+    assert token_column('C1503: undefined variable "nope"', None) is None

@@ -157,14 +157,8 @@ def test_a_directive_that_opens_a_comment_leaves_it_open():
     assert user_lines(src, "x.glsl")[:2] == ["uniform float k; /*", "not code */"]
 
 
-@pytest.fixture
-def mesa_column(ctx):
-    """col(c) is the column to expect: c on drivers that report columns (Mesa), None on the others."""
-    return lambda c: c if "Mesa" in ctx.info["GL_VERSION"] else None
-
-
 @pytest.mark.parametrize("where", ["main", "include", "common"])
-def test_compile_error_after_a_directive_is_on_its_own_line(ctx, tmp_path, mesa_column, where):
+def test_compile_error_after_a_directive_is_on_its_own_line(ctx, tmp_path, where):
     bad = "#iUniform vec3 c = vec3(1.0) in { 0.0, 1.0 }\n#iUniform float k = 0.5\nfloat broken = missing_name;\n"
     main_code = "// first\n" + bad + MAIN
     kw: dict = {}
@@ -180,7 +174,8 @@ def test_compile_error_after_a_directive_is_on_its_own_line(ctx, tmp_path, mesa_
         build_renderer(ctx, project, BuildOptions(glsl_version="300es"))
     first = [d for d in info.value.diagnostics if d.severity == "error"][0]
     path = {"main": str(tmp_path / "main.glsl"), "include": "lib.glsl", "common": "common.glsl"}[where]
-    assert (Path(first.path).name, first.line, first.column) == (Path(path).name, 4, mesa_column(16))
+    # The column Mesa reports, and the one found on drivers that give lines only.
+    assert (Path(first.path).name, first.line, first.column) == (Path(path).name, 4, 16)
     assert first.source_line == "float broken = missing_name;"
 
 

@@ -6,8 +6,10 @@ Log formats understood (one message per line):
     NVIDIA        0(12) : error C1008: undefined variable "foo"
     ANGLE / AMD   ERROR: 0:12: 'foo' : undeclared identifier      (also WARNING:)
 
-A line in any other format is kept as a raw diagnostic (no location), never dropped. Only the reported
-line number is used for mapping; the source-string number is ignored because Mesa prints 0 for semantic
+A line in any other format is kept as a raw diagnostic (no location), never dropped. NVIDIA and ANGLE print no
+column: where the message names the offending token, the column is where that token is in the line
+(token_column), so a located error reads the same on every driver. Only the reported line number is used for
+mapping; the source-string number is ignored because Mesa prints 0 for semantic
 errors whatever `#line` said (see source.py for the numbering scheme that makes this safe).
 """
 
@@ -149,8 +151,43 @@ def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnos
             offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
             if offset:
                 where = line_map.lookup(r.line + offset) or where
+        elif column is None:   # NVIDIA and ANGLE give lines only: find the token the message names
+            column = token_column(message, where.text)
         out.append(Diagnostic(r.severity, message, where.path, where.line, column, where.text))
     return out
+
+
+# Messages of drivers without columns that name the offending token, and where (the group "token"): NVIDIA's and
+# ANGLE's, as their logs print them (tests/logs). A message of another kind gets no column: a guess could point
+# at the wrong place.
+_NAMED_TOKEN = (
+    re.compile(r'\bat token "(?P<token>[^"]+)"'),                                     # NVIDIA syntax errors
+    re.compile(r'\bundefined variable "(?P<token>[^"]+)"'),                           # NVIDIA C1503
+    re.compile(r'\b(?:undefined|undeclared) (?:function|identifier) "(?P<token>[^"(]+)'),
+    re.compile(r'\boverloaded function "(?P<token>[^"(]+)'),                          # NVIDIA C1115
+    re.compile(r"^'(?P<token>[^']+)' : (?:undeclared identifier|syntax error|no matching overloaded function)"),
+)
+_IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
+
+
+def token_column(message: str, line: str | None) -> int | None:
+    """The 1-based column of the token `message` names in the source `line`, where it names one and the line
+    holds it outside a `//` comment (its first occurrence, as Mesa points at a name's first use); else None."""
+    if not line:
+        return None
+    for pattern in _NAMED_TOKEN:
+        m = pattern.search(message)
+        if m is None:
+            continue
+        token = m["token"].strip()
+        code = line.split("//", 1)[0]
+        if not _IDENTIFIER.fullmatch(token):   # punctuation: its first occurrence
+            index = code.find(token)
+            return index + 1 if index >= 0 else None
+        found = (re.search(rf"(?<![\w.]){re.escape(token)}(?!\w)", code)   # the name, not a member of another
+                 or re.search(rf"\b{re.escape(token)}\b", code))            # or a member / swizzle (v.foo)
+        return found.start() + 1 if found else None
+    return None
 
 
 # NVIDIA refers to other places inside its messages: 'already defined at 2(300001)'.
