@@ -23,8 +23,9 @@ def encode_fps(frames: int, thread_type: str, size: tuple[int, int] = (1920, 108
     with tempfile.TemporaryDirectory() as tmp:
         container = av.open(os.path.join(tmp, "t.mp4"), "w")
         stream = container.add_stream("libx264", rate=60)
-        stream.width, stream.height, stream.pix_fmt = w, h, "yuv420p"
-        stream.codec_context.thread_type = thread_type
+        cc = stream.codec_context  # not the stream's passthroughs, which PyAV 19 deprecates
+        cc.width, cc.height, cc.pix_fmt = w, h, "yuv420p"
+        cc.thread_type = thread_type
         start = time.perf_counter()
         for k in range(frames):
             frame = av.VideoFrame.from_ndarray(np.roll(base, k * 8, axis=1), format="rgba")

@@ -90,3 +90,12 @@ def pytest_runtest_call(item):
 
 
 pytest_plugins = ["pytester"]  # tests of the shader_snapshot plugin run pytest inside pytest
+
+
+@pytest.fixture
+def pytester(pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch) -> pytest.Pytester:
+    """pytester whose inner runs load no installed plugin but ours (a test that needs another names it with `-p`):
+    an installed plugin can change their output or warn into this suite's warnings-as-errors, and they test ours."""
+    monkeypatch.setenv("PYTEST_DISABLE_PLUGIN_AUTOLOAD", "1")
+    monkeypatch.setenv("PYTEST_PLUGINS", "shadertoy_local.testing.pytest_plugin")
+    return pytester

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from shadertoy_local.cli import main
+from shadertoy_local.gl.context import is_cpu_renderer
 from shadertoy_local.measure.bench import Stats, bench, percentile
 
 # N iterations of a loop the compiler cannot fold (it depends on the pixel); N comes from -D.
@@ -27,8 +28,9 @@ ONE_SPHERE = '[[objects]]\nshape = "sphere"\nargs = [1.0]\n'
 NAN = "void mainImage(out vec4 c, in vec2 p) { float z = fract(p.x) - 0.5; c = vec4(sqrt(-1.0 - z * z)); }\n"
 FLAT = "void mainImage(out vec4 c, in vec2 p) { c = vec4(0.25); }\n"
 
-# The heavy shader's fastest frame must take this many times the trivial shader's median frame (host ms, 256x144,
-# N=300 against N=0). Measured on llvmpipe, 2 cores: 44.2 ms against 0.128 ms, a ratio of about 350.
+# The heavy shader's fastest frame must take this many times the trivial shader's median frame (256x144, N=300
+# against N=0; host ms on llvmpipe, GPU ms elsewhere). Measured on llvmpipe, 2 cores: 44.2 ms against 0.128 ms, a
+# ratio of about 350.
 HEAVY_OVER_TRIVIAL_MIN = 10.0
 
 FIELDS = {"project", "renderer", "vendor", "version", "glsl_version", "cpu_renderer", "size", "width", "height",
@@ -103,11 +105,15 @@ def test_help_says_to_read_host_time_on_llvmpipe(capsys):
 
 
 def test_a_heavier_shader_measures_more_time(ctx):
-    """-D N reaches the shader: 300 loop iterations per pixel cost far more than none."""
+    """-D N reaches the shader: 300 loop iterations per pixel cost far more than none. The clock that sees it is the
+    renderer's own: on a CPU renderer the host's (llvmpipe's timer query does not cover its deferred rasterisation,
+    BENCHMARKS.md), on a GPU the timer query's (its host time is mostly a frame's fixed overhead)."""
     trivial = bench(ctx, LOOP, size=(256, 144), frames=3, warmup=1, defines={"N": "0"})
     heavy = bench(ctx, LOOP, size=(256, 144), frames=3, warmup=1, defines={"N": "300"})
-    assert heavy.host_ms.min > HEAVY_OVER_TRIVIAL_MIN * trivial.host_ms.median, (heavy.host_ms, trivial.host_ms)
-    assert heavy.gpu_ms.median > trivial.gpu_ms.median  # timer queries see some of it, even on llvmpipe
+    if is_cpu_renderer(ctx.info["GL_RENDERER"]):
+        assert heavy.host_ms.min > HEAVY_OVER_TRIVIAL_MIN * trivial.host_ms.median, (heavy.host_ms, trivial.host_ms)
+    else:
+        assert heavy.gpu_ms.min > HEAVY_OVER_TRIVIAL_MIN * trivial.gpu_ms.median, (heavy.gpu_ms, trivial.gpu_ms)
     assert heavy.defines == (("N", "300"),) and len(heavy.host_samples_ms) == 3
 
 

@@ -68,7 +68,8 @@ def video(path: Path) -> tuple[list[np.ndarray], list[int], tuple]:
         s = c.streams.video[0]
         decoded = list(c.decode(s))
         return ([f.to_ndarray(format="rgb24") for f in decoded], [int(f.pts) for f in decoded],
-                (s.average_rate, s.time_base, s.width, s.height, round(float(c.duration or 0) / 1e6, 3)))
+                (s.average_rate, s.time_base, s.codec_context.width, s.codec_context.height,
+                 round(float(c.duration or 0) / 1e6, 3)))
 
 
 def assert_same_video(a: Path, b: Path, frames: int | None = None) -> None:

@@ -198,7 +198,7 @@ def test_a_drag_on_the_picture_orbits_and_record_writes_the_frames_drawn(run, tm
     with av.open(done["path"]) as video:
         frames = sum(1 for _ in video.decode(video=0))
         stream = video.streams.video[0]
-        assert (stream.width, stream.height) == (420, 660)
+        assert (stream.codec_context.width, stream.codec_context.height) == (420, 660)
     assert frames == done["frames"] and frames >= 5 and abs(frames - drawn) <= 2
 
 

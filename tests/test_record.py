@@ -45,7 +45,8 @@ def cli(*args: str, cwd: Path, **kw) -> subprocess.CompletedProcess:
 
 class StreamInfo:
     def __init__(self, stream) -> None:
-        self.width, self.height, self.average_rate = stream.width, stream.height, stream.average_rate
+        codec = stream.codec_context   # the stream's own width and height are deprecated in PyAV 19
+        self.width, self.height, self.average_rate = codec.width, codec.height, stream.average_rate
 
 
 def video_frames(path: Path) -> tuple[list[np.ndarray], StreamInfo, float]:

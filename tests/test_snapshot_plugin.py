@@ -116,9 +116,30 @@ import pytest
 def test_par(shader_snapshot, k):
     shader_snapshot("scene.glsl", size=(16, 8), time=float(k))
 """)
-    pytester.runpytest_subprocess("-n", "2", "--shader-snapshot-update").assert_outcomes(passed=4)
-    pytester.runpytest_subprocess("-n", "2").assert_outcomes(passed=4)
+    xdist = ("-p", "xdist.plugin", "-n", "2")  # inner runs load only our plugin by themselves (tests/conftest.py)
+    pytester.runpytest_subprocess(*xdist, "--shader-snapshot-update").assert_outcomes(passed=4)
+    pytester.runpytest_subprocess(*xdist).assert_outcomes(passed=4)
     assert len(list((pytester.path / "__snapshots__" / "test_par").iterdir())) == 4
+
+
+def test_works_beside_xdist_coverage_and_benchmark(pytester):
+    """A user's project runs its snapshots with pytest-xdist, pytest-cov and pytest-benchmark loaded and active."""
+    for module in ("xdist", "pytest_cov"):
+        pytest.importorskip(module, reason=f"{module} is not installed (the test extra has it)")
+    # before 5.3.1 its benchmark fixture reads node._nodeid, which pytest 9 removed
+    pytest.importorskip("pytest_benchmark", minversion="5.3.1",
+                        reason="pytest-benchmark 5.3.1 or later is not installed (the test extra has it)")
+    make_test(pytester)
+    pytester.makepyfile(test_bench="""
+def test_bench(benchmark):
+    benchmark(sum, range(10))
+""")
+    plugins = ("-p", "xdist.plugin", "-p", "pytest_cov.plugin", "-p", "pytest_benchmark.plugin")
+    run = (*plugins, "-n", "2", "--cov=shadertoy_local.testing", "--cov-report=term")
+    pytester.runpytest_subprocess(*run, "--shader-snapshot-update").assert_outcomes(passed=2)
+    result = pytester.runpytest_subprocess(*run)
+    result.assert_outcomes(passed=2)
+    result.stdout.fnmatch_lines(["*coverage: *", "*pytest_plugin.py*"])
 
 
 def test_html_report_loads_three_images_per_test_in_a_browser(pytester, tmp_path):

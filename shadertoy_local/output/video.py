@@ -28,6 +28,7 @@ import re
 import sys
 import tempfile
 from fractions import Fraction
+from itertools import pairwise
 from pathlib import Path
 from typing import Any, BinaryIO, cast
 
@@ -235,8 +236,10 @@ class VideoWriter(FrameWriter):
             self.container: Any = av.open(str(self._file.tmp), mode="w", format=_container_format(suffix))
             rate = Fraction(fps).limit_denominator(1001)
             self.stream: Any = cast(Any, self.container.add_stream(codec, rate=rate))
-            self.stream.width, self.stream.height = size
-            self.stream.pix_fmt = pix_fmt
+            # Encoder settings go on the codec context: PyAV 19 deprecates the stream's passthroughs to it.
+            cc = self.stream.codec_context
+            cc.width, cc.height = size
+            cc.pix_fmt = pix_fmt
             self.stream.time_base = 1 / rate
             options: dict[str, str] = {}
             if lossless and codec.startswith("libx264"):
@@ -248,11 +251,11 @@ class VideoWriter(FrameWriter):
             if codec == "libvpx-vp9" and not lossless:
                 options.setdefault("crf", "32")
                 options["b"] = "0"  # constant quality
-            self.stream.options = cast(Any, options)
+            cc.options = options
             if codec.startswith("libx264") and (os.cpu_count() or 1) >= 4:
                 # Frame threads scale with cores (H100 host, 16 cores: 77 fps at 1080p against 49-55 fps with
                 # libavcodec's default slice threads); on 2 cores slices are as fast (scripts/x264_threads.py).
-                self.stream.codec_context.thread_type = "FRAME"
+                cc.thread_type = "FRAME"
             self.container.start_encoding()  # opens the encoder now: a setting it refuses fails before rendering
         except (av.FFmpegError, ValueError, TypeError, OverflowError) as exc:
             self._file.discard()
@@ -321,13 +324,18 @@ class AnimatedImageWriter(FrameWriter):
         self._images.append(Image.fromarray(np.ascontiguousarray(rgba[..., :3]), "RGB"))
         self.frames += 1
 
-    def plan(self) -> tuple[list[Any], list[float]]:
-        """The images the file shows and each one's duration in ms."""
+    def plan(self) -> tuple[list[Any], list[int]]:
+        """The images the file shows and each one's duration in whole ms.
+
+        WebP and APNG get whole milliseconds whose running sum follows k / fps (frame k starts within 0.5 ms of
+        k / fps): Pillow before 13 truncates a fractional APNG duration (30 fps played 1% slow) and before 9.5
+        refuses one for WebP. Up to 1000 fps no duration is 0."""
         n = len(self._images)
         if Path(self.path).suffix.lower() != ".gif":
-            return self._images, [1000.0 / self.fps] * n
+            starts = [math.floor(k * 1000 / self.fps + 0.5) for k in range(n + 1)]
+            return self._images, [b - a for a, b in pairwise(starts)]
         shown, delays = gif_plan(n, self.fps)
-        return [self._images[k] for k in shown], [10.0 * d for d in delays]
+        return [self._images[k] for k in shown], [10 * d for d in delays]
 
     def close(self) -> None:
         if not self._images:
@@ -499,10 +507,12 @@ def concat_videos(parts: list[Path], output: Path, *, force: bool = False) -> in
                     src: Any = container.streams.video[0]
                     if src.average_rate is None:
                         raise OutputError(f"{part}: the video stream has no frame rate: not a recording part")
-                    shape = (src.codec_context.name, src.width, src.height, src.average_rate)
+                    cc = src.codec_context
+                    shape = (cc.name, cc.width, cc.height, src.average_rate)
                     if stream is None:
                         first = shape
                         stream = out.add_stream_from_template(src)
+                        stream.time_base = src.time_base  # PyAV 17 leaves it to the muxer: keep the parts' pts
                     elif shape != first:
                         raise OutputError(f"{part}: {shape} differs from the first part's {first}: "
                                           "parts must share codec, size and frame rate")

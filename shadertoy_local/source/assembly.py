@@ -30,6 +30,10 @@ behave as the site does, without moving any of the user's lines or columns:
   does not: in `#if`/`#ifdef`/`#ifndef`/`#elif` lines they are renamed to an undefined NO_ name of the same
   length, so `#ifdef GL_OES_standard_derivatives` blocks are skipped as on the site.
 
+Where a driver is stricter than GLSL ES 3.00 (NVIDIA reserves `char`; it refuses a const int from a sized array's
+`.length()`), the assembled text is rewritten, each change as long as what it replaces (portability.py holds the
+tables); the line map's `renamed` gives diagnostics the user's spelling back.
+
 Controls: each `#iUniform` line (iuniform.py: the VS Code shader-toy extension's syntax) becomes `uniform TYPE NAME;`
 on the same line, in the pass, its includes and Common alike; the pass's controls ride on AssembledSource.controls.
 The same declaration twice (Common and the pass) is one control, declared once; two different ones are an error.
@@ -61,6 +65,7 @@ from pathlib import Path, PurePath, PurePosixPath, PureWindowsPath
 from shadertoy_local import validate
 from shadertoy_local.errors import Diagnostic, IncludeError, ProjectError
 from shadertoy_local.source.iuniform import Control, conflict, is_directive, parse_directive
+from shadertoy_local.source.portability import make_portable
 from shadertoy_local.textfile import read_source_text
 
 GLSL_VERSIONS = ("300es", "330")
@@ -238,6 +243,7 @@ class LineMap:
 
     def __init__(self) -> None:
         self._paths: list[str] = []
+        self.renamed: dict[str, str] = {}  # identifiers the driver sees spelled anew: {its spelling: the user's}
         self._lines: list[list[str]] = []
         self._in_comment: list[list[bool]] = []
 
@@ -585,8 +591,10 @@ def assemble_pass(
     out += expander.out
     out.append(line_map.line_directive(host_index, 1))
     out += host_lines
+    fragment = "\n".join(out) + "\n"
+    fragment, line_map.renamed = make_portable(fragment, blank_comments)
     return AssembledSource(
-        fragment="\n".join(out) + "\n",
+        fragment=fragment,
         vertex=vertex_shader(glsl_version),
         line_map=line_map,
         glsl_version=glsl_version,

@@ -138,15 +138,15 @@ def map_diagnostics(raw: list[RawDiagnostic], line_map: LineMap) -> list[Diagnos
     out: list[Diagnostic] = []
     for r in raw:
         if r.line is None:
-            out.append(Diagnostic(r.severity, r.message))
+            out.append(Diagnostic(r.severity, user_spelling(r.message, line_map)))
             continue
         where = line_map.lookup(r.line)
         if where is None:
             # A number outside our scheme: show the driver's words as they are.
-            out.append(Diagnostic(r.severity, r.text.strip()))
+            out.append(Diagnostic(r.severity, user_spelling(r.text.strip(), line_map)))
             continue
         column = r.column
-        message = _INLINE_LOCATION.sub(lambda m: _inline(m, line_map), r.message)
+        message = _INLINE_LOCATION.sub(lambda m: _inline(m, line_map), user_spelling(r.message, line_map))
         if column is not None and r.collapsed_column:
             offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
             if offset:
@@ -188,6 +188,14 @@ def token_column(message: str, line: str | None) -> int | None:
                  or re.search(rf"\b{re.escape(token)}\b", code))            # or a member / swizzle (v.foo)
         return found.start() + 1 if found else None
     return None
+
+
+def user_spelling(message: str, line_map: LineMap) -> str:
+    """`message` with each identifier the assembly renamed for a driver (portability.py) spelled as the user wrote
+    it; the new spellings are used nowhere else in the pass, so every match is one of them."""
+    for new, old in line_map.renamed.items():
+        message = re.sub(rf"\b{re.escape(new)}\b", old, message)
+    return message
 
 
 # NVIDIA refers to other places inside its messages: 'already defined at 2(300001)'.
