@@ -332,6 +332,9 @@ def _start_ray(ray: Any, address: str | None) -> bool:
     import logging
 
     common = {"logging_level": logging.WARNING, "log_to_driver": False, "include_dashboard": False}
+    # A part that fails is reported by us, in one line; Ray (2.9 at least) would also print "Unhandled error" on
+    # stderr for the other parts' results, left unread once the job stops.
+    os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
     if address:
         _check_reachable(address)  # ray.init retries an address nobody answers for minutes
     try:
