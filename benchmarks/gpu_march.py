@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bounded_march  # noqa: E402
+import pipelines  # noqa: E402
 
 from shadertoy_local.frame import FrameState  # noqa: E402
 from shadertoy_local.gl.build import BuildOptions, build_renderer, load  # noqa: E402
@@ -116,8 +117,17 @@ def time_scene(ctx: Any, path: Path, table: dict[str, dict[str, str]], pipeline:
     return out
 
 
-def geomean(values: list[float]) -> float:
-    return statistics.geometric_mean(values) if values else math.nan
+def error_scores(ctx: Any, path: Path, table: dict[str, dict[str, str]], args: argparse.Namespace) -> dict[str, float]:
+    """--errors: each configuration's error score against the scene's float64 twin (measure/accuracy.py; 1 = the
+    quality target), at the --errors size with 2x2 colour samples, iTime --time."""
+    from shadertoy_local.measure.accuracy import QualityTarget, error_score, measure, reference_for
+    from shadertoy_local.measure.probe import probe_march
+
+    state = FrameState(size=args.errors, time=args.time)
+    ref = reference_for(str(path), args.errors, state, ctx, samples=2)
+    return {name: round(error_score(measure(probe_march(str(path), args.errors, defines=defines, state=state,
+                                                         ctx=ctx, samples=2), ref), QualityTarget()), 4)
+            for name, defines in table.items()}
 
 
 def main() -> int:
@@ -138,6 +148,8 @@ def main() -> int:
                     help="also the course template's WGSL against our compiled scenes (--pipeline auto) at this size "
                          "(benchmarks/pipelines.py, --course-wgsl)")
     ap.add_argument("--template", type=Path, default=ROOT / "tests" / "course_template")
+    ap.add_argument("--errors", type=parse_size, default=None, metavar="WxH",
+                    help="also each configuration's error score against the float64 twin at this size (320x180)")
     ap.add_argument("--json", type=Path, help="also write the results here")
     args = ap.parse_args()
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
@@ -161,6 +173,8 @@ def main() -> int:
             r = row[pipeline]
             print(f"{row['scene']} {pipeline} ({r['ran']}): " + ", ".join(
                 f"{c} {r[c][ms]:.3f}" for c in table), file=sys.stderr, flush=True)
+        if args.errors:
+            row["error_score"] = error_scores(ctx, path, table, args)
         rows.append(row)
     course = [r for r in rows if r["file"].startswith("examples/course/") and r["scene"] != "original"]
     summary: dict[str, Any] = {"renderer": renderer, "version": ctx.info.get("GL_VERSION"), "size": list(args.size),
@@ -170,12 +184,10 @@ def main() -> int:
     for pipeline in args.pipelines.split(","):
         for c in table:
             ratios = [r[pipeline]["classic"][ms] / max(r[pipeline][c][ms], 1e-9) for r in course]
-            summary["course"][f"{pipeline}/{c}"] = {"geomean": round(geomean(ratios), 3),
+            summary["course"][f"{pipeline}/{c}"] = {"geomean": round(pipelines.geomean(ratios), 3),
                                                     "min": round(min(ratios), 3) if ratios else math.nan,
                                                     "slower_than_0.95": sum(x < 0.95 for x in ratios)}
     if args.course_wgsl:
-        import pipelines
-
         wgsl_args = argparse.Namespace(template=args.template, size=args.course_wgsl, frames=10, warmup=2,
                                        time=args.time, only="")
         summary["course_wgsl"] = pipelines.course_wgsl_rows(ctx, wgsl_args)
@@ -198,12 +210,12 @@ def print_report(summary: dict[str, Any]) -> None:
                   f"| {r['ratio_without_readback']:.2f}x | {r['gpu_ms']:.3f} | {r['psnr_db']:.1f} |")
         for key in ("ratio", "ratio_without_readback"):
             values = [r[key] for r in wgsl["rows"]]
-            print(f"{key}: geomean {geomean(values):.2f}x, min {min(values):.2f}x")
+            print(f"{key}: geomean {pipelines.geomean(values):.2f}x, min {min(values):.2f}x")
     names = list(summary["configs"])
     print(f"\nrenderer: {summary['renderer']} ({summary['version']}); {summary['size'][0]}x{summary['size'][1]}, "
           f"iTime {summary['time']:g}, {summary['frames']} timed rounds; {ms}; {summary['seconds']} s")
-    pipelines = [p for p in PIPELINES if any(p in r for r in summary["rows"])]
-    for pipeline in pipelines:
+    shown = [p for p in PIPELINES if any(p in r for r in summary["rows"])]
+    for pipeline in shown:
         print(f"\n{pipeline}: {ms} per configuration (classic/config; % px > 1/255 against off)")
         print("| scene | " + " | ".join(names) + " |")
         print("|---|" + "---|" * len(names))
@@ -219,6 +231,13 @@ def print_report(summary: dict[str, Any]) -> None:
         print("| course geomean (min, scenes < 0.95x) | " + " | ".join(
             f"{summary['course'][f'{pipeline}/{c}']['geomean']:.2f}x ({summary['course'][f'{pipeline}/{c}']['min']:.2f}"
             f", {summary['course'][f'{pipeline}/{c}']['slower_than_0.95']})" for c in names) + " |")
+    scored = [r for r in summary["rows"] if "error_score" in r]
+    if scored:
+        print("\nerror score against the float64 twin (1 = the quality target)")
+        print("| scene | " + " | ".join(names) + " |")
+        print("|---|" + "---|" * len(names))
+        for r in scored:
+            print(f"| {r['scene']} | " + " | ".join(f"{r['error_score'][c]:.3g}" for c in names) + " |")
 
 
 if __name__ == "__main__":

@@ -71,7 +71,6 @@ if TYPE_CHECKING:
     import moderngl
 
     from shadertoy_local.gl.build import BuildOptions
-    from shadertoy_local.project.model import Project
 
 # Short sweep keys and the values they take by name.
 SWEEP_KEYS = {
@@ -430,6 +429,7 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     if include_baseline:
         todo.insert(0, ("classic baseline", dict(CLASSIC), True))
     rows = []
+    ran: tuple[str, ...] = ()   # how the passes ran (bench's pipelines), for the report
     project = load(target, options)
     for i, (label, defines, is_baseline) in enumerate(todo):
         if progress:
@@ -438,6 +438,7 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
         values = measure(probe, ref)
         timing = bench(gl, project, size=size, frames=timing_frames, warmup=1, time=time,
                        options=options.with_defines(defines))
+        ran = ran or timing.pipelines
         values["gpu_ms"] = timing.gpu_ms.median
         values["host_ms"] = timing.host_ms.median
         values["error_score"] = error_score(values, quality)
@@ -447,22 +448,10 @@ def run_accuracy(target: str | os.PathLike[str], *, configs: Sequence[dict[str, 
     for r, on_front in zip(rows, front, strict=True):
         r.values["pareto"] = bool(on_front)
     renderer = gl.info["GL_RENDERER"]
-    sides = comparison_sides(ref.kind, pipelines_of(gl, project, options), renderer)
+    sides = comparison_sides(ref.kind, "; ".join(ran), renderer)
     if ctx is None:
         gl.release()
     return AccuracyReport(target, ref.kind, renderer, size, time, quality, rows, samples, sides)
-
-
-def pipelines_of(gl: moderngl.Context, project: Project, options: BuildOptions) -> str:
-    """How the project's passes run here under `options`: "Image: compute", "Image: fragment (discard at ...)"."""
-    from shadertoy_local.gl.build import build_renderer
-
-    renderer = build_renderer(gl, project, options)
-    try:
-        return "; ".join(f"{name}: {pipeline}" + (f" ({why})" if why else "")
-                         for name, pipeline, why in renderer.pipelines())
-    finally:
-        renderer.release()
 
 
 def comparison_sides(kind: str, pipelines: str, renderer: str) -> tuple[str, str]:

@@ -280,18 +280,19 @@ def _whole_shadow(s: Scene, origin: str, to_sun: str, v: _Values | None = None) 
     return f"rmHardShadow({origin}, {to_sun}, {tmin}, {tmax})"
 
 
-def _bounded_code(s: Scene, plan: ScenePlan, choice: BoundChoice, plane_h: str) -> list[str]:
-    """The bounds and what uses them (scene/plan.py): near() for map()'s skipping (the "regions" mode), the regions
-    with the ray intervals through them, the primary march with the closed-form floor, the sun's shadow and the AO."""
+def _bounded_code(s: Scene, plan: ScenePlan, skippable: tuple[int, ...], plane_h: str) -> list[str]:
+    """The bounds and what uses them (scene/plan.py): near() for map()'s skipping of the objects `skippable` (the
+    "regions" mode only), the regions with the ray intervals through them, the primary march with the closed-form
+    floor, the sun's shadow and the AO."""
     lines = ["// ---- Bounds (scene/bounds.py, scene/plan.py): march only where something is. -D RM_BOUNDS=0 marches",
              "// every ray whole (but for the floor in closed form, RM_FLOOR_CLOSED_FORM) and evaluates every object",
              "// everywhere; -D RM_BOUND_MODE=RM_BOUND_REGIONS marches each region's interval apart."]
-    skippable = [b for b in (plan.objects[i].bound for i in plan.skippable) if b is not None]
-    if skippable and choice.mode == "regions":
+    skipped = [b for b in (plan.objects[i].bound for i in skippable) if b is not None]
+    if skipped:
         lines += ["// The bounds of the objects map() may skip: a sphere (centre, radius) and a box [lo, hi] each, in",
                   "// world space, valid at every time; outside, the object's distance is at least the distance to the",
                   "// bound (over its slope, where that is not 1).",
-                  *_bound_arrays("BOUND", skippable),
+                  *_bound_arrays("BOUND", skipped),
                   "",
                   "// Whether map() must evaluate object i at p: its bound is nearer than `reach`.",
                   "bool near(int i, vec3 p, float reach)", "{", "#if RM_BOUNDS",
@@ -524,7 +525,7 @@ def _compile(s: Scene, v: _Values) -> str:
                         + (" and the floor in closed form" if plan.analytic_floor and s.floor.closed_form else ""))
     how = f"Bounds: {choice.mode}" + (" (auto)" if s.march.bounds == "auto" else "") + f": {choice.reason}."
     bounds_note = [] if live else [f"// {line}" for line in textwrap.wrap(_comment_text(how), 114)]
-    bounded = [] if live else _bounded_code(s, plan, choice, num(-s.floor.height))
+    bounded = [] if live else _bounded_code(s, plan, skippable, num(-s.floor.height))
 
     sun_direction = (f"normalize({v('sun_direction', s.sun.direction)})" if live
                      else vec(normalize(s.sun.direction)))

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from shadertoy_local.scene.bounds import Bound, object_bound
 from shadertoy_local.scene.model import Scene
 
@@ -89,11 +91,6 @@ class BoundChoice:
     reason: str    # why, for the generated code's header
 
 
-def _contains(bound: Bound, p: tuple[float, float, float]) -> bool:
-    inside_sphere = sum((a - c) ** 2 for a, c in zip(p, bound.center, strict=True)) <= bound.radius ** 2
-    return inside_sphere and all(lo <= a <= hi for a, lo, hi in zip(p, bound.lo, bound.hi, strict=True))
-
-
 def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
     """How the compiled scene uses its bounds: the scene's `[march] bounds`, or for "auto" the cost model below,
     from GPU measurements (BENCHMARKS.md, "GPU-first marching"). On the GPU a ray's
@@ -107,21 +104,22 @@ def choose_bounds(scene: Scene, plan: ScenePlan) -> BoundChoice:
       both pipelines, and the per-object near() tests that "regions" adds to map() cost the GPU more than the
       map() calls they save."""
     asked = scene.march.bounds
+    if asked == "off":
+        return BoundChoice("off", 'the scene asks for bounds = "off"')
     whole = None   # why no ray can be clipped to the regions, if none can
     if plan.regions is None:
         whole = "; ".join(plan.notes) + ": no region to clip rays to"
     elif plan.analytic_floor and not scene.floor.closed_form:
         whole = "the floor is marched ([floor] closed_form = false), and it lies on every ray"
-    if asked == "off":
-        return BoundChoice("off", 'the scene asks for bounds = "off"')
     if asked == "regions":   # map() may still skip far objects where the rays are marched whole
         return BoundChoice("regions", 'the scene asks for bounds = "regions"'
                            + (f" (rays marched whole: {whole})" if whole else ""))
-    if whole or plan.regions is None:
-        return BoundChoice("off", whole or "no region")
+    if plan.regions is None or whole:
+        return BoundChoice("off", whole or "")
     if asked == "span":
         return BoundChoice("span", 'the scene asks for bounds = "span"')
-    inside = [i for i, r in enumerate(plan.regions) if _contains(r, scene.camera.position)]
+    camera = np.asarray([scene.camera.position], dtype=np.float64)
+    inside = [i for i, r in enumerate(plan.regions) if r.distance(camera)[0] <= 0.0]
     if inside:
         return BoundChoice("off", f"the camera is inside region {inside[0]}: every primary ray would be marched from "
                                   "its start, and the bound tests cost more than they save")
