@@ -32,6 +32,7 @@ FLAT = "void mainImage(out vec4 c, in vec2 p) { c = vec4(0.25); }\n"
 # against N=0; host ms on llvmpipe, GPU ms elsewhere). Measured on llvmpipe, 2 cores: 44.2 ms against 0.128 ms, a
 # ratio of about 350.
 HEAVY_OVER_TRIVIAL_MIN = 10.0
+HEAVY_ITERATIONS = (300, 2400, 19200)   # under llvmpipe's 65,535 iterations a pixel
 
 FIELDS = {"project", "renderer", "vendor", "version", "glsl_version", "cpu_renderer", "size", "width", "height",
           "frames", "warmup", "time", "defines", "passes", "shader_disk_cache", "compile_ms", "first_frame_ms",
@@ -105,16 +106,20 @@ def test_help_says_to_read_host_time_on_llvmpipe(capsys):
 
 
 def test_a_heavier_shader_measures_more_time(ctx):
-    """-D N reaches the shader: 300 loop iterations per pixel cost far more than none. The clock that sees it is the
+    """-D N reaches the shader: N loop iterations per pixel cost far more than none. The clock that sees it is the
     renderer's own: on a CPU renderer the host's (llvmpipe's timer query does not cover its deferred rasterisation,
     BENCHMARKS.md), on a GPU the timer query's (its host time is mostly a frame's fixed overhead)."""
     trivial = bench(ctx, LOOP, size=(256, 144), frames=3, warmup=1, defines={"N": "0"})
-    heavy = bench(ctx, LOOP, size=(256, 144), frames=3, warmup=1, defines={"N": "300"})
-    if is_cpu_renderer(ctx.info["GL_RENDERER"]):
-        assert heavy.host_ms.min > HEAVY_OVER_TRIVIAL_MIN * trivial.host_ms.median, (heavy.host_ms, trivial.host_ms)
+    clock = (lambda r: r.host_ms) if is_cpu_renderer(ctx.info["GL_RENDERER"]) else (lambda r: r.gpu_ms)
+    # The loop's length grows until its cost shows on this renderer (300 iterations take llvmpipe 10x a trivial
+    # frame, an H200 2x): a -D that never reached the shader would fail at the last length too.
+    for n in HEAVY_ITERATIONS:
+        heavy = bench(ctx, LOOP, size=(256, 144), frames=3, warmup=1, defines={"N": str(n)})
+        if clock(heavy).min > HEAVY_OVER_TRIVIAL_MIN * clock(trivial).median:
+            break
     else:
-        assert heavy.gpu_ms.min > HEAVY_OVER_TRIVIAL_MIN * trivial.gpu_ms.median, (heavy.gpu_ms, trivial.gpu_ms)
-    assert heavy.defines == (("N", "300"),) and len(heavy.host_samples_ms) == 3
+        raise AssertionError((clock(heavy), clock(trivial)))
+    assert heavy.defines == (("N", str(n)),) and len(heavy.host_samples_ms) == 3
 
 
 def test_a_scene_file_with_a_define(tmp_path, capsys):

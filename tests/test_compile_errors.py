@@ -113,15 +113,15 @@ def test_user_defined_main_is_explained(ctx):
     assert any("defines main()" in e.message for e in errs), errs
 
 
-def test_error_message_text_is_clickable(ctx, col, tmp_path):
-    if col(1) is None:
-        pytest.skip("this driver reports no columns")
-    main = write(tmp_path / "s.glsl", "float x = 1;\n" + MAIN)
+def test_error_message_text_is_clickable(ctx, tmp_path):
+    # A syntax error: a message every driver names the token of (an implicit int-to-float cast, say, is one
+    # NVIDIA reports by line only, with nothing to find the column by).
+    main = write(tmp_path / "s.glsl", "float x = 1.0 +;\n" + MAIN)
     with pytest.raises(ShaderCompileError) as info:
         ImageRenderer(ctx, assemble_image_pass(ShaderSource.from_file(main)))
     lines = str(info.value).splitlines()
-    assert lines[0].startswith(f"{main}:1:11: error: ")
-    assert lines[1] == "    float x = 1;" and lines[2] == "    " + " " * 10 + "^"
+    assert lines[0].startswith(f"{main}:1:16: error: ")
+    assert lines[1] == "    float x = 1.0 +;" and lines[2] == "    " + " " * 15 + "^"
     assert lines[-1] == f"{main}: 1 error, shader not compiled"
 
 
@@ -130,18 +130,14 @@ def test_error_message_text_is_clickable(ctx, col, tmp_path):
     ("\t\tfloat   broken  =  missing_name;", "missing_name"),
     ("    /* a comment */ float broken = /* x */ missing_name;", "missing_name"),
 ])
-def test_columns_point_at_the_token_despite_indentation_and_comments(ctx, col, line, token):
+def test_columns_point_at_the_token_despite_indentation_and_comments(ctx, line, token):
     """Mesa counts columns after collapsing whitespace and comments; the caret must still hit the token."""
-    if col(1) is None:
-        pytest.skip("this driver reports no columns")
     code = "void mainImage(out vec4 c, in vec2 p) {\n" + line + "\n    c = vec4(broken);\n}\n"
     first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
     assert first.line == 2 and first.column == line.index(token) + 1
 
 
-def test_column_of_a_line_inside_a_multiline_comment_end(ctx, col):
-    if col(1) is None:
-        pytest.skip("this driver reports no columns")
-    code = "/* starts here\n   ends here */   float x = 1;\n" + MAIN
+def test_column_of_a_line_inside_a_multiline_comment_end(ctx):
+    code = "/* starts here\n   ends here */   float x = y;\n" + MAIN
     first = compile_errors(ctx, ShaderSource(code, "x.glsl"))[0]
-    assert first.line == 2 and first.column == code.splitlines()[1].index("1;") + 1
+    assert first.line == 2 and first.column == code.splitlines()[1].index("y;") + 1

@@ -115,6 +115,8 @@ def test_token_column_finds_the_named_token_as_mesa_would_place_it():
     assert token_column("'missing_name' : undeclared identifier", semantic) == 16
     assert token_column('C0000: syntax error, unexpected \';\', expecting "::" at token ";"', syntax) == 21
     assert token_column("';' : syntax error", syntax) == 21
+    # A redeclared name (Mesa points at the name; NVIDIA's C1038 names it).
+    assert token_column('C1038: declaration of "b" conflicts with previous declaration at 0(3)', "float b = 2.0;") == 7
     # The name itself, not a longer one or a member of another; a member when that is all the line has.
     assert token_column('C1503: undefined variable "x"', "float y = v.x + xx + x; // x") == 22
     assert token_column('C1503: undefined variable "q"', "float y = v.q;") == 13

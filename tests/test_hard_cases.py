@@ -338,8 +338,10 @@ def test_h6_far_from_the_origin(ctx):
         assert v["nonfinite"] == 0 and v["exhausted"] == 0.0, (s, rel, v)
         if rel or s <= 1e4:
             assert v["p99"] < LIMITS["depth_p99_px"] and v["holes"] <= LIMITS["holes_pct"], (s, rel, v)
-        if rel:
-            assert v == found[(0.0, False)]
+        if rel:   # the same rays up to a translation, rounded anew: depths move by ulps (NVIDIA p99 7.4e-5 -> 8.4e-5)
+            origin = found[(0.0, False)]
+            assert {k: x for k, x in v.items() if k != "p99"} == {k: x for k, x in origin.items() if k != "p99"}
+            assert v["p99"] <= 2.0 * origin["p99"], (s, v, origin)
     assert found[(1e5, False)]["p99"] > LIMITS["far_degradation"] * found[(1e5, True)]["p99"]
 
 

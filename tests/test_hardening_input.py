@@ -308,8 +308,9 @@ def save16(path: Path, rgb16: np.ndarray) -> Path:
     frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb16), format=fmt)
     with av.open(str(path), "w", format="image2") as out:
         stream = out.add_stream("png", rate=1)
-        stream.pix_fmt = "rgb48be" if rgb16.shape[-1] == 3 else "rgba64be"
-        stream.width, stream.height = rgb16.shape[1], rgb16.shape[0]
+        codec = stream.codec_context   # PyAV 19 deprecates the stream's own passthroughs
+        codec.pix_fmt = "rgb48be" if rgb16.shape[-1] == 3 else "rgba64be"
+        codec.width, codec.height = rgb16.shape[1], rgb16.shape[0]
         for packet in [*stream.encode(frame), *stream.encode()]:
             out.mux(packet)
     return path

@@ -1,11 +1,13 @@
 """Runaway shaders and odd files: nothing hangs (issue 14, section 3, and signals during a save).
 
-Real subprocesses, real signals, real llvmpipe frames that take seconds (a loop whose bound depends on a
-uniform, so the compiler cannot fold it, kept under llvmpipe's 65,535-iteration limit).
+Real subprocesses, real signals, real frames that take seconds on this renderer (a loop whose bound depends on a
+uniform, so the compiler cannot fold it; its length measured here, since a GPU runs in milliseconds what takes
+llvmpipe seconds, and kept under llvmpipe's 65,535-iteration limit there).
 """
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -17,30 +19,59 @@ import av
 import pytest
 from PIL import Image
 
-from shadertoy_local import FrameState
+from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
 from shadertoy_local.errors import ProjectError
+from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.gl.textures import read_image, read_volume
 from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
-from shadertoy_local.output.headless import render
+from shadertoy_local.output.headless import as_project, render
+from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT, loop_warnings
 from shadertoy_local.testing.windows import LiveProcess
 
-# Frames 0-2 are instant; from frame 3 on each frame takes seconds at 192x192 on llvmpipe (62,500 iterations
-# of sin per pixel).
+# Frames 0-2 are instant; from frame 3 on each frame runs ROWS rows of 250 dependent sin evaluations per pixel,
+# ROWS chosen by `slow_shader` so that a frame at SLOW_SIZE takes about SLOW_SECONDS here (at most llvmpipe's
+# limit, 262 rows: 3.3 s measured at 250 on two cores, the length these tests were written for).
 SLOW_FROM_FRAME_3 = """
 void mainImage(out vec4 c, in vec2 p) {
-    int n = iFrame < 3 ? 1 : 250 + int(iTime * 0.0);
+    int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
     float s = 0.0;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < 250; j++) s += sin(s + float(i * j));
     c = vec4(vec3(fract(s)), 1.0);
 }
 """
+SLOW_SIZE = (192, 192)
+SLOW_SIZE_ARG = f"{SLOW_SIZE[0]}x{SLOW_SIZE[1]}"
+SLOW_SECONDS = 6.0   # the tests below need frame 3 to last over 4 s: 1 s limit + startup + the SIGTERM's 2.5 s wait
 # Every frame differs (frame number in red and green), so a GIF keeps each one.
 COUNTER = """
 void mainImage(out vec4 c, in vec2 p) {
     c = vec4(mod(float(iFrame), 256.0) / 255.0, floor(float(iFrame) / 256.0) / 255.0, p.x / iResolution.x, 1.0);
 }
 """
+
+
+@pytest.fixture(scope="module")
+def slow_shader(session_ctx) -> str:
+    """SLOW_FROM_FRAME_3 with ROWS measured on this renderer (through the pipeline the commands choose)."""
+    cap = LLVMPIPE_LOOP_LIMIT // 250 if "llvmpipe" in session_ctx.info["GL_RENDERER"] else 2 ** 24 // 250
+    rows, seconds = 4, 0.0
+    while True:
+        renderer = ProjectRenderer(session_ctx, as_project(SLOW_FROM_FRAME_3.replace("ROWS", str(rows))))
+        try:
+            renderer.draw(FrameState(size=SLOW_SIZE, frame=2))   # compiled and run once: the timing below is the loop's
+            session_ctx.finish()
+            began = time.monotonic()
+            renderer.draw(FrameState(size=SLOW_SIZE, frame=3))
+            session_ctx.finish()
+            seconds = time.monotonic() - began
+        finally:
+            renderer.release()
+        if seconds >= 0.25 or rows >= cap:
+            break
+        rows = min(cap, rows * 16)
+    rows = min(cap, math.ceil(rows * SLOW_SECONDS / max(seconds, 1e-3)))
+    return SLOW_FROM_FRAME_3.replace("ROWS", str(rows))
 
 
 def start(*args: str, cwd: Path) -> subprocess.Popen:
@@ -61,10 +92,10 @@ def one_line(err: str) -> str:
 
 # ---- the frame limit --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("pipeline", ["fragment", "compute"])
-def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path, pipeline):
-    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
+def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path, slow_shader, pipeline):
+    (tmp_path / "slow.glsl").write_text(slow_shader)
     began = time.monotonic()
-    proc = cli("render", "slow.glsl", "-o", "out.png", "--size", "192x192", "--frame", "3",
+    proc = cli("render", "slow.glsl", "-o", "out.png", "--size", SLOW_SIZE_ARG, "--frame", "3",
                "--frame-timeout", "1", "--pipeline", pipeline, cwd=tmp_path)
     elapsed = time.monotonic() - began
     line = one_line(proc.stderr)
@@ -75,12 +106,12 @@ def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_cod
     assert elapsed < 6.0  # the frame alone takes longer; without the limit this run lasts until it ends
 
 
-def test_bench_and_record_take_the_frame_limit_too(tmp_path):
-    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
-    bench = cli("bench", "slow.glsl", "--size", "192x192", "--frames", "2", "--warmup", "3",
+def test_bench_and_record_take_the_frame_limit_too(tmp_path, slow_shader):
+    (tmp_path / "slow.glsl").write_text(slow_shader)
+    bench = cli("bench", "slow.glsl", "--size", SLOW_SIZE_ARG, "--frames", "2", "--warmup", "3",
                 "--frame-timeout", "1", cwd=tmp_path)
     assert bench.returncode == EXIT_TIMEOUT and "slow.glsl (Image): frame 3 ran longer than 1 s" in bench.stderr
-    rec = cli("record", "slow.glsl", "-o", "r.mp4", "--size", "192x192", "--frames", "10", "--frame-timeout", "1",
+    rec = cli("record", "slow.glsl", "-o", "r.mp4", "--size", SLOW_SIZE_ARG, "--frames", "10", "--frame-timeout", "1",
               cwd=tmp_path)
     assert rec.returncode == EXIT_TIMEOUT, rec.stderr
     assert "frame 3 ran longer than 1 s" in rec.stderr and "r.mp4 holds the 3 frames recorded so far" in rec.stderr
@@ -94,9 +125,10 @@ def decoded_frames(path: Path) -> int:
 
 
 # ---- signals while the GPU is busy ------------------------------------------------------------------------------
-def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path):
-    (tmp_path / "slow.glsl").write_text(SLOW_FROM_FRAME_3)
-    proc = start("record", "slow.glsl", "-o", "cut.mp4", "--size", "192x192", "--frames", "50", cwd=tmp_path)
+def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path,
+                                                                                                   slow_shader):
+    (tmp_path / "slow.glsl").write_text(slow_shader)
+    proc = start("record", "slow.glsl", "-o", "cut.mp4", "--size", SLOW_SIZE_ARG, "--frames", "50", cwd=tmp_path)
     time.sleep(2.5)  # frames 0-2 are done, frame 3 runs for seconds
     proc.send_signal(signal.SIGTERM)
     sent = time.monotonic()
@@ -110,10 +142,10 @@ def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits
     assert decoded_frames(tmp_path / "cut.mp4") == 3
 
 
-def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path):
+def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path, slow_shader):
     shader = tmp_path / "slow.glsl"
-    shader.write_text(SLOW_FROM_FRAME_3.replace("iFrame < 3", "iFrame < 0"))  # every frame is slow
-    live = LiveProcess(xvfb, shader, "--size", "192x192", cwd=tmp_path)
+    shader.write_text(slow_shader.replace("iFrame < 3", "iFrame < 0"))  # every frame is slow
+    live = LiveProcess(xvfb, shader, "--size", SLOW_SIZE_ARG, cwd=tmp_path)
     time.sleep(0.5)  # the first frame is being drawn
     live.proc.send_signal(signal.SIGTERM)
     sent = time.monotonic()
@@ -181,17 +213,29 @@ def test_llvmpipe_stops_every_invocation_after_65535_loop_iterations(ctx):
     assert count_iterations(ctx, "for (;;) { n++; if (n >= 100000 + int(iTime)) break; }") in (65535, 65536)
 
 
-def test_loops_llvmpipe_cuts_short_get_a_warning_with_file_and_line(tmp_path):
-    (tmp_path / "loops.glsl").write_text(
-        "void mainImage(out vec4 c, in vec2 p) {\n"
-        "    float s = 0.0;\n"
-        "    for (int i = 0; i < 160000; i++) s += 1.0;\n"
-        "    for (;;) { s += 1.0; }\n"
-        "    while (true) { s += 1.0; if (s > 9.0) break; }\n"
-        "    for (int i = 0; i < 60000; i++) s += 1.0;\n"
-        "    while (true) s += 2.0;\n"
-        "    c = vec4(s);\n"
-        "}\n")
+LOOPS = ("void mainImage(out vec4 c, in vec2 p) {\n"
+         "    float s = 0.0;\n"
+         "    for (int i = 0; i < 160000; i++) s += 1.0;\n"
+         "    for (;;) { s += 1.0; }\n"
+         "    while (true) { s += 1.0; if (s > 9.0) break; }\n"
+         "    for (int i = 0; i < 60000; i++) s += 1.0;\n"
+         "    while (true) s += 2.0;\n"
+         "    c = vec4(s);\n"
+         "}\n")
+
+
+def test_loop_warnings_are_for_llvmpipe_only():
+    """Other renderers run a loop's full count (and a loop without an exit may hang a GPU: it is not drawn here)."""
+    source = assemble_image_pass(ShaderSource(LOOPS, "loops.glsl"))
+    assert [w.split(": warning:")[0] for w in loop_warnings("llvmpipe (LLVM 15.0.6, 256 bits)", [source])] == \
+        ["loops.glsl:3", "loops.glsl:4", "loops.glsl:7"]
+    assert loop_warnings("NVIDIA H100 80GB HBM3/PCIe/SSE2", [source]) == []
+
+
+def test_loops_llvmpipe_cuts_short_get_a_warning_with_file_and_line(ctx, tmp_path):
+    if "llvmpipe" not in ctx.info["GL_RENDERER"]:
+        pytest.skip("the loop limit is llvmpipe's; this shader's endless loops would hang a GPU")
+    (tmp_path / "loops.glsl").write_text(LOOPS)
     proc = cli("render", "loops.glsl", "-o", "l.png", "--size", "4x4", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     warnings = [line for line in proc.stderr.splitlines() if ": warning: " in line]

@@ -176,11 +176,15 @@ from shadertoy_local import FrameState, headless_context, render
 ctx = headless_context()
 shader = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.25, 1.0); }"
 images = [render(shader, FrameState(size=(16, 9), frame=k), ctx=ctx) for k in range(3)]
-print(json.dumps({"version": ctx.version_code, "renderer": ctx.info["GL_RENDERER"], "texel": images[2][8, 4].tolist()}))
+print(json.dumps({"version": ctx.version_code, "renderer": ctx.info["GL_RENDERER"], "gl": ctx.info["GL_VERSION"],
+                  "texel": images[2][8, 4].tolist()}))
 """
     proc = run_python(code, {**NO_ES3, "SHADERTOY_LOCAL_HEADLESS_BACKEND": None})
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
+    if "Mesa" not in out["gl"]:
+        pytest.skip(f"Mesa's version overrides do not reach {out['renderer']} ({out['gl']}): no context without ES3 "
+                    "to try here")
     assert out["version"] == 330
     assert out["texel"] == [round(4.5 / 16 * 255), round(0.5 / 9 * 255), round(0.25 * 255), 255]
     # Three renders, each resolving 'auto': the note once, and nothing else on stderr.

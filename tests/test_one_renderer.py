@@ -116,7 +116,11 @@ def test_draw_read_render_and_row_order(ctx, made):
     assert floats[0, 0].tolist() == [0.5, 1.5, -1.5, 1.0]     # row 0 is the top row: fragCoord.y = h - 0.5
     assert floats[1, 2].tolist() == [2.5, 0.5, -0.5, 1.0]
     assert np.array_equal(r.render(state, "rgba32f"), floats)
-    assert r.render(state)[0, 0].tolist() == [128, 255, 0, 255]   # rgba8 clamps
+    red, *rest = r.render(state)[0, 0].tolist()
+    assert rest == [255, 0, 255]   # rgba8 clamps
+    # 0.5 * 255 = 127.5, a tie: the conversion to 8 bits rounds to the nearest level and names no rule for ties
+    # (Mesa gives 128, NVIDIA 127).
+    assert red in (127, 128)
 
 
 def test_compile_errors_and_bad_arguments_as_before(ctx):

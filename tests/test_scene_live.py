@@ -1,11 +1,12 @@
 """The live variant of a compiled scene (compile_scene(scene, live=True), live_values, live_signature): its values
 as uniforms draw the same picture as the same values folded into constants.
 
-Every image here is rendered on llvmpipe at 160x90, iTime 1, as rgba32f; the constant shader is compiled with
-bounds off (Scene.without_bounds()), so both march every ray whole. Tolerance: 1/255 on every channel of every
-pixel (measured at most 1.9e-4: the live shader derives in float32 what the constant one folds in float64, e.g.
-rotation matrices, the normalised sun, 1 / width). Each live shader is compiled once and fed the values of every
-edit of its scene; every edit is checked to change the picture, so a value left folded in would fail."""
+Every image here is rendered at 160x90, iTime 1, as rgba32f; the constant shader is compiled with bounds off
+(Scene.without_bounds()), so both march every ray whole. Tolerance: 1/255 on every channel of every pixel (measured
+at most 1.9e-4 on llvmpipe: the live shader derives in float32 what the constant one folds in float64, e.g.
+rotation matrices, the normalised sun, 1 / width), but for a few pixels of a fractal (FRACTAL_PIXELS). Each live
+shader is compiled once and fed the values of every edit of its scene; every edit is checked to change the
+picture, so a value left folded in would fail."""
 
 from __future__ import annotations
 
@@ -76,20 +77,37 @@ def renders(session_ctx) -> Iterator[tuple[LiveRender, Render]]:
         r.release()
 
 
-def assert_same(live: np.ndarray, constant: np.ndarray, what: str) -> None:
+# A fractal's gradient normal is ill-conditioned: on NVIDIA two hits at the same t, whose distances differ in the
+# third digit of a 5e-6 residual (uniforms against literals), gave normals 0.9 degrees apart: 2 pixels of 14,400 at
+# 0.0052. A scene with a fractal may have FRACTAL_PIXELS such pixels, each within FRACTAL_TOL.
+FRACTAL_FILES = {"sdf/mandelbulb.glsl", "sdf/apollonian.glsl"}
+FRACTAL_PIXELS = 8      # 0.05 % of SIZE
+FRACTAL_TOL = 0.02
+
+
+def has_fractal(s: Scene) -> bool:
+    return any(o.shape.file in FRACTAL_FILES for o in s.objects)
+
+
+def assert_same(live: np.ndarray, constant: np.ndarray, what: str, fractal: bool = False) -> None:
     __tracebackhide__ = True
     assert np.isfinite(live).all(), f"{what}: the live image has NaN or Inf"
     err = np.abs(live - constant)
     worst = np.unravel_index(int(err.argmax()), err.shape)
-    assert err.max() <= TOL, (f"{what}: live and constant differ by {err.max():.4g} at pixel (row, col, channel) "
-                              f"{worst}, {(err.max(axis=2) > TOL).sum()} pixels over 1/255")
+    over = int((err.max(axis=2) > TOL).sum())
+    said = (f"{what}: live and constant differ by {err.max():.4g} at pixel (row, col, channel) {worst}, {over} "
+            "pixels over 1/255")
+    if fractal:
+        assert over <= FRACTAL_PIXELS and err.max() <= FRACTAL_TOL, said
+    else:
+        assert err.max() <= TOL, said
 
 
 @pytest.mark.parametrize("path", SCENES, ids=[p.stem for p in SCENES])
 def test_live_shader_draws_the_course_scene(ctx, renders, path):
     live, constant = renders
     s = load_scene(path)
-    assert_same(live(s), constant(s), path.name)
+    assert_same(live(s), constant(s), path.name, has_fractal(s))
 
 
 # Value edits: (name, base scene, edit). Each edit keeps the structure (one live shader shows the base and the
@@ -150,7 +168,7 @@ def test_edited_values_as_uniforms_draw_the_edited_scene(ctx, renders, base, edi
     before, after = base(), edit(base())
     want = constant(after)
     assert np.abs(want - constant(before)).max() > CHANGED, "the edit does not change the picture"
-    assert_same(live(after, shader_of=before), want, "edited")
+    assert_same(live(after, shader_of=before), want, "edited", has_fractal(after))
     assert live_signature(after) == live_signature(before)   # the window would keep the live shader
 
 

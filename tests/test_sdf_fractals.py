@@ -39,7 +39,10 @@ LIMITS = {
     "bulb_near_tol": 2e-4,         # escaped, |f| < 1e-3 (rough below a hit threshold): measured 9.1e-5 (p99 1.1e-7)
     "bulb_interior_tol": 2e-3,     # orbits that never escape (chaotic; f <= 0.0014 there): measured 6.6e-4
     "bulb_interior_max_pct": 40.0,  # share of such points among the 10,240: measured 33.7
-    "bulb_trap_tol": 1e-5,         # mandelbulbTrap, |f| >= 1e-3: measured 6.8e-6
+    # mandelbulbTrap, |f| >= 1e-3: an error budget, 3x the worst measured (llvmpipe 6.8e-6, NVIDIA H200 1.01e-5).
+    # Not derivable from GLSL ES 3.00: each of the 15 orbit steps runs trig of undefined precision, and the smooth
+    # count turns a relative error e of |w|^2 into e / (45 ln2 ln|w|^2). 3e-5 moves a trap colour by 0.008/255.
+    "bulb_trap_tol": 3e-5,
     "bulb_trap_near_tol": 0.05,    # |f| < 1e-3: measured 0.018 (p99 7.7e-4)
     "bulb_interior_trap_misses": 10,  # interior points whose GLSL trap is not 1: measured 0
     "apollonian_tol": 2e-7,        # every point: measured 6.2e-8

@@ -4,13 +4,15 @@
 Each function is evaluated in a fragment shader under #version 300 es and 330 core at 10,240 seeded inputs (two
 RGBA32F textures in, an RGBA32F target out; matrices one column per case) and compared with the twin at the same
 float32 inputs: |glsl - twin| <= 1e-6 * scale, scale = the size of the inputs the result grows with (1 + |a| |b| for
-qMul, 1 + |v| for qRotate, 1 + 1 / |q| for qInverse, 1 + |yaw| for the orbit, 1 / sin(forward, up) for setCamera
-with a roll, 1 otherwise). Measured worst on llvmpipe (LLVM 15): 2.5e-7 (qRotate, qFromEulerDeg), most cases 1e-7
-to 2e-7, both GLSL versions alike. The GLSL's setCamera itself is orthonormal to 5.2e-7 (limit 1e-6) over 10,240
-cameras, straight down and up included. Ray directions are checked at all 57,600 fragCoords of a 320x180 render (the
-real gl_FragCoord, iResolution and iMouse from FrameState), within 1e-6 (measured 1.8e-7). Then the algebra on the
-twins in float64: unit norms, q * conj(q) = 1, rotate equals the matrix, composition order, Euler angles at known
-values, setCamera orthonormal with forward = normalize(ta - ro), also straight down and up, without NaN."""
+qMul, 1 + |v| for qRotate, 1 + 1 / |q| for qInverse, 1 + |yaw| for the orbit, 1 + |a| for rot2D and rotX/Y/Z of an
+angle a (a GPU's trig reduces the angle in float32), 1 / sin(forward, up) for setCamera with a roll, 1 otherwise).
+Measured worst on llvmpipe (LLVM 15): 2.5e-7 (qRotate, qFromEulerDeg), most cases 1e-7 to 2e-7, both GLSL versions
+alike; on NVIDIA 1.18e-6 (rot2D at a = -9.61, a scale of 10.6). The GLSL's setCamera itself is orthonormal to 5.2e-7
+(limit 1e-6) over 10,240 cameras, straight down and up included. Ray directions are checked at all 57,600 fragCoords
+of a 320x180 render (the real gl_FragCoord, iResolution and iMouse from FrameState), within 1e-6 (measured 1.8e-7).
+Then the algebra on the twins in float64: unit norms, q * conj(q) = 1, rotate equals the matrix, composition order,
+Euler angles at known values, setCamera orthonormal with forward = normalize(ta - ro), also straight down and up,
+without NaN."""
 
 from __future__ import annotations
 
@@ -102,6 +104,10 @@ def vec4(*cols) -> np.ndarray:
 
 
 ONE = np.ones(N)
+# GLSL ES 3.00 leaves sin's and cos's precision undefined. A GPU's trig first reduces the angle in float32 (a / 2 pi,
+# rounded: an error of about 2^-23 |a|) and then approximates to about 2^-22, so the error grows with |a|: NVIDIA
+# 1.18e-6 at a = -9.61 (within 1e-6 (1 + |a|) by 9x), llvmpipe 2e-7 at any angle.
+TRIG = 1.0 + np.abs(ANG1.astype(np.float64))
 YAW = np.abs(camera.orbitAngles(MOUSE, RES)[:, 0])  # float32 rounds the angle relative to its size
 # The right vector's direction is cross(forward, up) / s with s the sine of their angle: with a roll, 1 / s amplifies
 # the float32 rounding of the inputs (the condition number of the problem, not a defect of either side). Without a
@@ -120,7 +126,7 @@ CASES: dict[str, tuple] = {
     "qInverse": ("qInverse(a)", pad(QA), lambda: quat.qInverse(QA), 1.0 + 1.0 / np.maximum(norm(QA), 1e-30)),
     "qRotate": ("vec4(qRotate(a, b.xyz), 0.0)", pad(QU, VEC), lambda: vec4(quat.qRotate(QU, VEC)), 1.0 + norm(VEC)),
     "rot2D": ("vec4(rot2D(a.x)[0], rot2D(a.x)[1])", pad(ANG1),
-              lambda: vec4(quat.rot2D(ANG1)[:, :, 0], quat.rot2D(ANG1)[:, :, 1]), ONE),
+              lambda: vec4(quat.rot2D(ANG1)[:, :, 0], quat.rot2D(ANG1)[:, :, 1]), TRIG),
     "orbitAngles": ("vec4(orbitAngles(a, b.xy), 0.0, 0.0)", pad(MOUSE, RES),
                     lambda: vec4(camera.orbitAngles(MOUSE, RES)), 1.0 + YAW),
     "orbitCamera": ("vec4(orbitCamera(vec3(0.5, 1.0, -0.25), 6.0, a, b.xy), 0.0)", pad(MOUSE, RES),
@@ -138,11 +144,12 @@ MATRICES = {  # one case per column j
     "setCamera": ("setCamera(a.xyz, b.xyz, b.w)", pad(CAM_RO, np.zeros(N), CAM_TA, CAM_CR),
                   lambda: camera.setCamera(CAM_RO, CAM_TA, CAM_CR)),
 }
+MATRIX_SCALES = {"setCamera": CAMERA_SCALE, "rotX": TRIG, "rotY": TRIG, "rotZ": TRIG}
 for _name, (_expr, _inputs, _twin) in MATRICES.items():
     for _j in range(3):
         CASES[f"{_name}[{_j}]"] = (f"vec4(({_expr})[{_j}], 0.0)", _inputs,
                                    (lambda twin=_twin, j=_j: vec4(twin()[:, :, j])),
-                                   CAMERA_SCALE if _name == "setCamera" else ONE)
+                                   MATRIX_SCALES.get(_name, ONE))
 
 
 @pytest.fixture(scope="module")

@@ -136,9 +136,13 @@ def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp
     # the submission, then a wait per pass) is the one to test; a GPU's fence-only way otherwise.
     inside = pipeline == "compute" and is_cpu_renderer(ctx.info["GL_RENDERER"])
     try:
+        # Frame 0 unguarded: NVIDIA finishes a compute program's build at its first dispatch (frame 0 overran a
+        # 0.158 s limit there), which is not the pass's own time.
+        renderer.draw(FrameState(size=(64, 64), frame=0, time=n))
+        ctx.finish()
         with guarded(renderer, frame_timeout=limit, wait_each_pass=None if inside else False) as dog:
             dog.on_timeout = said.append
-            for k in range(5):   # frame 2's Buffer A is slow; frames 3 and 4 are submitted behind it
+            for k in range(1, 5):   # frame 2's Buffer A is slow; frames 3 and 4 are submitted behind it
                 renderer.draw(FrameState(size=(64, 64), frame=k, time=n))
             dog.wait()
     finally:

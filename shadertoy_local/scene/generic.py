@@ -205,11 +205,12 @@ vec3 sceneColor(vec3 p)
 vec3 sky(vec3 rd)
 {
     vec3 col = uSkyColor - rd.y * rd.y * 0.5;
-    col = mix(col, 0.85 * uSkyHorizon, pow(1.0 - max(rd.y, 0.0), 4.0));
+    float below = 1.0 - clamp(rd.y, 0.0, 1.0);   // clamped: pow() of a negative base is undefined (a y over 1)
+    col = mix(col, 0.85 * uSkyHorizon, pow(below, 4.0));
     float s = clamp(dot(rd, uSunDirection), 0.0, 1.0);
     col += 0.25 * uSunColor * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)
         + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);
-    return mix(col, 0.68 * uSkyGround, pow(1.0 - max(rd.y, 0.0), 16.0));
+    return mix(col, 0.68 * uSkyGround, pow(below, 16.0));
 }
 
 void mainImage(out vec4 fragColor, in vec2 fragCoord)

@@ -535,11 +535,14 @@ def _compile(s: Scene, v: _Values) -> str:
         "vec3 sky(vec3 rd)",
         "{",
         f"    vec3 col = {v('sky_color', s.sky.color)} - rd.y * rd.y * 0.5;",
-        f"    col = mix(col, 0.85 * {v('sky_horizon', s.sky.horizon)}, pow(1.0 - max(rd.y, 0.0), 4.0));",
+        "    // A normalised y can exceed 1 by an ulp (NVIDIA's normalize), and pow() of a negative base is undefined",
+        "    // (NaN there, a black pixel after max()): the base is clamped.",
+        "    float below = 1.0 - clamp(rd.y, 0.0, 1.0);",
+        f"    col = mix(col, 0.85 * {v('sky_horizon', s.sky.horizon)}, pow(below, 4.0));",
         "    float s = clamp(dot(rd, SUN_DIRECTION), 0.0, 1.0);",
         f"    col += 0.25 * {sun_colour} * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)"
         " + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);",
-        f"    return mix(col, 0.68 * {v('sky_ground', s.sky.ground)}, pow(1.0 - max(rd.y, 0.0), 16.0));",
+        f"    return mix(col, 0.68 * {v('sky_ground', s.sky.ground)}, pow(below, 16.0));",
         "}",
         "",
     ]

@@ -165,6 +165,7 @@ _NAMED_TOKEN = (
     re.compile(r'\bundefined variable "(?P<token>[^"]+)"'),                           # NVIDIA C1503
     re.compile(r'\b(?:undefined|undeclared) (?:function|identifier) "(?P<token>[^"(]+)'),
     re.compile(r'\boverloaded function "(?P<token>[^"(]+)'),                          # NVIDIA C1115
+    re.compile(r'\bdeclaration of "(?P<token>[^"]+)" conflicts'),                    # NVIDIA C1038
     re.compile(r"^'(?P<token>[^']+)' : (?:undeclared identifier|syntax error|no matching overloaded function)"),
 )
 _IDENTIFIER = re.compile(r"[A-Za-z_]\w*")

@@ -37,6 +37,11 @@ RESERVED: dict[str, Reserved] = {
                      "its compiler reserves `char` (\"syntax error, unexpected reserved word \\\"char\\\"\"); "
                      "GLSL ES 3.00 neither uses nor reserves it; four Shadertoy programs the site and Mesa accept "
                      "failed on NVIDIA for this alone"),
+    "register": Reserved("NVIDIA (580.178, H200)",
+                         "its compiler reserves `register` (\"syntax error, unexpected reserved word "
+                         "\\\"register\\\"\"); GLSL ES 3.00 neither uses nor reserves it "
+                         "(scripts/reserved_words.py: of the C and C++ words Mesa accepts, NVIDIA refuses `char` "
+                         "and `register` alone)"),
 }
 
 
