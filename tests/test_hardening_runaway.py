@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import av
@@ -21,6 +24,8 @@ from PIL import Image
 
 from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
 from shadertoy_local.errors import ProjectError
+from shadertoy_local.gl.context import is_cpu_renderer
+from shadertoy_local.gl.pipeline import resolve_pipeline
 from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.gl.textures import read_image, read_volume
 from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
@@ -28,9 +33,12 @@ from shadertoy_local.output.headless import as_project, render
 from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT, loop_warnings
 from shadertoy_local.testing.windows import LiveProcess
 
-# Frames 0-2 are instant; from frame 3 on each frame runs ROWS rows of 250 dependent sin evaluations per pixel,
-# ROWS chosen by `slow_shader` so that a frame at SLOW_SIZE takes about SLOW_SECONDS here (at most llvmpipe's
-# limit, 262 rows: 3.3 s measured at 250 on two cores, the length these tests were written for).
+# Frames 0-2 are instant; from frame 3 on each frame runs ROWS rows of 250 dependent sin evaluations per pixel.
+# `slow` measures ROWS on this renderer for a frame of SLOW_SECONDS (CPU renderer) or GPU_SLOW_SECONDS, within
+# llvmpipe's loop limit (262 rows: about 3.5 s on two cores, the length these tests were written for). A GPU pass
+# cannot be cut short and holds the GPU for every process on it: with frames of up to 6 s, suite runs on an H200 and
+# an H100 failed in many unrelated tests and did not finish in 8 minutes (the cause was not isolated). The frame
+# limit each test sets is a quarter of the measured frame, at most 1 s.
 SLOW_FROM_FRAME_3 = """
 void mainImage(out vec4 c, in vec2 p) {
     int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
@@ -42,7 +50,22 @@ void mainImage(out vec4 c, in vec2 p) {
 """
 SLOW_SIZE = (192, 192)
 SLOW_SIZE_ARG = f"{SLOW_SIZE[0]}x{SLOW_SIZE[1]}"
-SLOW_SECONDS = 6.0   # the tests below need frame 3 to last over 4 s: 1 s limit + startup + the SIGTERM's 2.5 s wait
+SLOW_SECONDS = 3.5
+GPU_SLOW_SECONDS = 1.0
+
+
+@dataclass(frozen=True)
+class Slow:
+    """SLOW_FROM_FRAME_3 for one pipeline here: its text, how long its frame 3 takes, and the limit to set."""
+
+    shader: str
+    seconds: float
+
+    @property
+    def limit(self) -> str:   # as --frame-timeout takes it and the messages print it
+        return f"{min(1.0, round(self.seconds / 4, 2)):g}"
+
+
 # Every frame differs (frame number in red and green), so a GIF keeps each one.
 COUNTER = """
 void mainImage(out vec4 c, in vec2 p) {
@@ -51,27 +74,45 @@ void mainImage(out vec4 c, in vec2 p) {
 """
 
 
-@pytest.fixture(scope="module")
-def slow_shader(session_ctx) -> str:
-    """SLOW_FROM_FRAME_3 with ROWS measured on this renderer (through the pipeline the commands choose)."""
-    cap = LLVMPIPE_LOOP_LIMIT // 250 if "llvmpipe" in session_ctx.info["GL_RENDERER"] else 2 ** 24 // 250
+def _measure_slow(ctx, pipeline: str) -> Slow:
+    """Slow for `pipeline` on this renderer: ROWS grown until a frame 3 is measurable, then scaled to the target."""
+    cpu = is_cpu_renderer(ctx.info["GL_RENDERER"])
+    cap = LLVMPIPE_LOOP_LIMIT // 250 if "llvmpipe" in ctx.info["GL_RENDERER"] else 2 ** 24 // 250
     rows, seconds = 4, 0.0
     while True:
-        renderer = ProjectRenderer(session_ctx, as_project(SLOW_FROM_FRAME_3.replace("ROWS", str(rows))))
+        renderer = ProjectRenderer(ctx, as_project(SLOW_FROM_FRAME_3.replace("ROWS", str(rows))), pipeline=pipeline)
         try:
-            renderer.draw(FrameState(size=SLOW_SIZE, frame=2))   # compiled and run once: the timing below is the loop's
-            session_ctx.finish()
-            began = time.monotonic()
-            renderer.draw(FrameState(size=SLOW_SIZE, frame=3))
-            session_ctx.finish()
-            seconds = time.monotonic() - began
+            renderer.draw(FrameState(size=SLOW_SIZE, frame=2))   # built and run once: what is timed is the loop
+            ctx.finish()
+            times = []
+            for frame in (3, 4):   # the faster of two: a first slow frame may carry a driver's one-time work
+                began = time.monotonic()
+                renderer.draw(FrameState(size=SLOW_SIZE, frame=frame))
+                ctx.finish()
+                times.append(time.monotonic() - began)
+            seconds = min(times)
         finally:
             renderer.release()
-        if seconds >= 0.25 or rows >= cap:
+        if seconds >= 0.1 or rows >= cap:
             break
         rows = min(cap, rows * 16)
-    rows = min(cap, math.ceil(rows * SLOW_SECONDS / max(seconds, 1e-3)))
-    return SLOW_FROM_FRAME_3.replace("ROWS", str(rows))
+    per_row = max(seconds, 1e-4) / rows
+    rows = min(cap, math.ceil((SLOW_SECONDS if cpu else GPU_SLOW_SECONDS) / per_row))
+    return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)
+
+
+@pytest.fixture(scope="module")
+def slow(session_ctx) -> Callable[..., Slow]:
+    """slow(pipeline="auto"): Slow for that pipeline here ("auto": the one the commands choose), measured once."""
+    found: dict[str, Slow] = {}
+
+    def make(pipeline: str = "auto") -> Slow:
+        chosen = resolve_pipeline(session_ctx, pipeline)
+        if chosen not in found:
+            found[chosen] = _measure_slow(session_ctx, chosen)
+        return found[chosen]
+
+    return make
 
 
 def start(*args: str, cwd: Path) -> subprocess.Popen:
@@ -92,29 +133,32 @@ def one_line(err: str) -> str:
 
 # ---- the frame limit --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("pipeline", ["fragment", "compute"])
-def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path, slow_shader, pipeline):
-    (tmp_path / "slow.glsl").write_text(slow_shader)
+def test_a_frame_over_the_limit_ends_with_a_message_naming_the_pass_and_exit_code_3(tmp_path, slow, pipeline):
+    frame = slow(pipeline)
+    (tmp_path / "slow.glsl").write_text(frame.shader)
     began = time.monotonic()
     proc = cli("render", "slow.glsl", "-o", "out.png", "--size", SLOW_SIZE_ARG, "--frame", "3",
-               "--frame-timeout", "1", "--pipeline", pipeline, cwd=tmp_path)
+               "--frame-timeout", frame.limit, "--pipeline", pipeline, cwd=tmp_path)
     elapsed = time.monotonic() - began
     line = one_line(proc.stderr)
     assert proc.returncode == EXIT_TIMEOUT == 3, proc.stderr
-    assert line.startswith("shadertoy-local render: slow.glsl (Image): frame 3 ran longer than 1 s")
+    assert line.startswith(f"shadertoy-local render: slow.glsl (Image): frame 3 ran longer than {frame.limit} s")
     assert "--frame-timeout SECONDS" in line
     assert not (tmp_path / "out.png").exists()
-    assert elapsed < 6.0  # the frame alone takes longer; without the limit this run lasts until it ends
+    assert elapsed < 6.0  # nothing waits for the GPU: a process start, three quick frames and the limit
 
 
-def test_bench_and_record_take_the_frame_limit_too(tmp_path, slow_shader):
-    (tmp_path / "slow.glsl").write_text(slow_shader)
+def test_bench_and_record_take_the_frame_limit_too(tmp_path, slow):
+    frame = slow()
+    (tmp_path / "slow.glsl").write_text(frame.shader)
     bench = cli("bench", "slow.glsl", "--size", SLOW_SIZE_ARG, "--frames", "2", "--warmup", "3",
-                "--frame-timeout", "1", cwd=tmp_path)
-    assert bench.returncode == EXIT_TIMEOUT and "slow.glsl (Image): frame 3 ran longer than 1 s" in bench.stderr
-    rec = cli("record", "slow.glsl", "-o", "r.mp4", "--size", SLOW_SIZE_ARG, "--frames", "10", "--frame-timeout", "1",
-              cwd=tmp_path)
+                "--frame-timeout", frame.limit, cwd=tmp_path)
+    said = f"frame 3 ran longer than {frame.limit} s"
+    assert bench.returncode == EXIT_TIMEOUT and f"slow.glsl (Image): {said}" in bench.stderr, bench
+    rec = cli("record", "slow.glsl", "-o", "r.mp4", "--size", SLOW_SIZE_ARG, "--frames", "10",
+              "--frame-timeout", frame.limit, cwd=tmp_path)
     assert rec.returncode == EXIT_TIMEOUT, rec.stderr
-    assert "frame 3 ran longer than 1 s" in rec.stderr and "r.mp4 holds the 3 frames recorded so far" in rec.stderr
+    assert said in rec.stderr and "r.mp4 holds the 3 frames recorded so far" in rec.stderr
     assert decoded_frames(tmp_path / "r.mp4") == 3
     assert cli("record", "x.glsl", "-o", "y.mp4", "--frame-timeout", "-1", cwd=tmp_path).returncode == 2
 
@@ -125,11 +169,10 @@ def decoded_frames(path: Path) -> int:
 
 
 # ---- signals while the GPU is busy ------------------------------------------------------------------------------
-def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path,
-                                                                                                   slow_shader):
-    (tmp_path / "slow.glsl").write_text(slow_shader)
+def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path, slow):
+    (tmp_path / "slow.glsl").write_text(slow().shader)
     proc = start("record", "slow.glsl", "-o", "cut.mp4", "--size", SLOW_SIZE_ARG, "--frames", "50", cwd=tmp_path)
-    time.sleep(2.5)  # frames 0-2 are done, frame 3 runs for seconds
+    time.sleep(2.5)  # frames 0-2 are done; every frame from 3 on is slow (on a GPU the signal may land in frame 4)
     proc.send_signal(signal.SIGTERM)
     sent = time.monotonic()
     _, err = proc.communicate(timeout=30)
@@ -137,14 +180,15 @@ def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits
     assert proc.returncode == EXIT_INTERRUPTED, err
     assert elapsed < 2.0, f"took {elapsed:.2f} s to stop"
     line = one_line(err)
-    assert "stopped by SIGTERM while the GPU was still busy (slow.glsl (Image): frame 3)" in line
-    assert "cut.mp4 holds the 3 frames recorded so far" in line
-    assert decoded_frames(tmp_path / "cut.mp4") == 3
+    busy = re.search(r"stopped by SIGTERM while the GPU was still busy \(slow\.glsl \(Image\): frame (\d+)\)", line)
+    assert busy and int(busy[1]) >= 3, line
+    assert f"cut.mp4 holds the {busy[1]} frames recorded so far" in line
+    assert decoded_frames(tmp_path / "cut.mp4") == int(busy[1])
 
 
-def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path, slow_shader):
+def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path, slow):
     shader = tmp_path / "slow.glsl"
-    shader.write_text(slow_shader.replace("iFrame < 3", "iFrame < 0"))  # every frame is slow
+    shader.write_text(slow().shader.replace("iFrame < 3", "iFrame < 0"))  # every frame is slow
     live = LiveProcess(xvfb, shader, "--size", SLOW_SIZE_ARG, cwd=tmp_path)
     time.sleep(0.5)  # the first frame is being drawn
     live.proc.send_signal(signal.SIGTERM)
