@@ -172,7 +172,7 @@ def decoded_frames(path: Path) -> int:
 def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits_within_two_seconds(tmp_path, slow):
     (tmp_path / "slow.glsl").write_text(slow().shader)
     proc = start("record", "slow.glsl", "-o", "cut.mp4", "--size", SLOW_SIZE_ARG, "--frames", "50", cwd=tmp_path)
-    time.sleep(2.5)  # frames 0-2 are done; every frame from 3 on is slow (on a GPU the signal may land in frame 4)
+    time.sleep(2.5)  # frames 0-2 are done; every frame from 3 on is slow
     proc.send_signal(signal.SIGTERM)
     sent = time.monotonic()
     _, err = proc.communicate(timeout=30)
@@ -180,10 +180,12 @@ def test_sigterm_during_a_long_frame_of_record_keeps_the_frames_so_far_and_exits
     assert proc.returncode == EXIT_INTERRUPTED, err
     assert elapsed < 2.0, f"took {elapsed:.2f} s to stop"
     line = one_line(err)
+    # Mostly inside frame 3; on a GPU, or on a busy machine, the signal may land in a later slow frame or between two.
+    kept = re.search(r"cut\.mp4 holds the (\d+) frames recorded so far", line)
+    assert kept and int(kept[1]) >= 3, line
     busy = re.search(r"stopped by SIGTERM while the GPU was still busy \(slow\.glsl \(Image\): frame (\d+)\)", line)
-    assert busy and int(busy[1]) >= 3, line
-    assert f"cut.mp4 holds the {busy[1]} frames recorded so far" in line
-    assert decoded_frames(tmp_path / "cut.mp4") == int(busy[1])
+    assert busy is None or busy[1] == kept[1], line
+    assert decoded_frames(tmp_path / "cut.mp4") == int(kept[1])
 
 
 def test_sigterm_during_a_long_frame_of_run_exits_within_two_seconds(xvfb, tmp_path, slow):
