@@ -1,6 +1,6 @@
-"""Benchmark: speed at equal error of the bounded march (issue 16). Every course scene (examples/course/*.toml,
-original.toml among them) and the benchmark scenes (benchmarks/scenes/*.toml), each in three configurations
-measured side by side in one run:
+"""Benchmark: speed at equal error of the bounded march (docs/scenes.md, "Bounded march"). Every course scene
+(examples/course/*.toml, original.toml among them) and the benchmark scenes (benchmarks/scenes/*.toml), each in
+three configurations measured side by side in one run:
 
 - classic: classic sphere tracing (shadertoy_local.measure.accuracy.CLASSIC: omega 1, hit at 1e-4 t, 128 steps,
   no refinement, a miss when the budget runs out), every ray marched whole (RM_BOUNDS 0);

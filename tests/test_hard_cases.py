@@ -1,10 +1,10 @@
-"""The marcher (shadertoy_local/shaders/raymarch.glsl) on the hard cases H1-H12 of raymarching.md, against float64
+"""The marcher (shadertoy_local/shaders/raymarch.glsl) on the hard cases H1-H12 of docs/raymarching.md, against float64
 references.
 
 Each case renders the library's raw per-pixel outputs on the real renderer (shadertoy_local.measure.probe: hit, t,
 steps, normal, exhausted, ...) and compares them with an analytic float64 answer where there is one (planes, spheres,
 boxes) or with shadertoy_local.sdf.trace.reference_march. Every threshold lives in LIMITS below, with the value
-measured on llvmpipe next to it; "classic" is the baseline of raymarching.md (omega 1, hit 1e-4 * t, 128 steps,
+measured on llvmpipe next to it; "classic" is the baseline of docs/raymarching.md (omega 1, hit 1e-4 * t, 128 steps,
 tetrahedron normals with h 5e-4, misses on an exhausted budget)."""
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from shadertoy_local.sdf.trace import (
 
 # Every threshold of this file (measured values on llvmpipe, LLVM 15, in the comments).
 LIMITS = {
-    "depth_p99_px": 0.5,          # the quality target of raymarching.md
+    "depth_p99_px": 0.5,          # half a pixel (docs/raymarching.md, "The report")
     "normal_p95_deg": 1.0,        # the quality target
     "holes_pct": 0.01,            # the quality target
     "false_hits_pct": 0.01,       # beyond one footprint; the quality target

@@ -1,4 +1,4 @@
-"""Recordings and files lose nothing (issue 14, section 2) and bad record/sound settings are one line (section 4).
+"""Recordings and files lose nothing, and bad record/sound settings are one line.
 
 - the last step of a recording never replaces a file it did not check (no-replace commit; the new file is kept);
 - temporary files a killed recording left are removed by the next run to the same name;

@@ -1,4 +1,4 @@
-"""Issue 14, sections 4 and 5: inputs that ended in a traceback get one clear line and exit 2, and answers that
+"""Inputs that once ended in a traceback get one clear line and exit 2, and answers that once
 lied (compare, scene files, bench, accuracy, float32 limits) tell the truth.
 
 Most command-line cases run in-process through cli.main (fast); a few run as a real subprocess to prove the exit
@@ -94,7 +94,7 @@ def bmp_header_only(path: Path, width: int, height: int) -> Path:
     return path
 
 
-# ---- section 4: one clear line instead of a traceback --------------------------------------------------------
+# ---- one clear line instead of a traceback --------------------------------------------------------------------------
 
 @pytest.mark.parametrize(("args", "needle"), [
     (["--frame", "2147483648"], "argument --frame: expected a whole number >= 0 and <= 2147483647"),
@@ -215,7 +215,7 @@ def test_real_process_exit_2_without_traceback(tmp_path, shader, args):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
 
 
-# ---- section 4: the Python API checks its arguments at the boundary --------------------------------------------
+# ---- the Python API checks its arguments at the boundary ------------------------------------------------------------
 
 CODE = "void mainImage(out vec4 c, in vec2 p) { c = vec4(1.0); }"
 STATE = st.FrameState(size=(2, 2))
@@ -295,7 +295,7 @@ def test_number_defines_are_written_as_glsl_reads_them(ctx):
     np.testing.assert_allclose(img[0, 0, :2], [3.0, 0.5])
 
 
-# ---- section 5: compare tells the truth ----------------------------------------------------------------------
+# ---- compare tells the truth ----------------------------------------------------------------------------------------
 
 def save16(path: Path, rgb16: np.ndarray) -> Path:
     """A 16-bit PNG: grey through Pillow (mode I;16), colour through PyAV (rgb48/rgba64, which Pillow cannot write)."""
@@ -387,7 +387,7 @@ def test_compare_diff_onto_an_input_is_refused(tmp_path, capsys, monkeypatch, wh
     assert {p: p.read_bytes() for p in (a, b)} == before
 
 
-# ---- section 5: scene files ---------------------------------------------------------------------------------
+# ---- scene files ----------------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize(("old", "new", "needle"), [
     ("args = [1.0]", "args = [nan]", "scene.toml:9: objects[0].args[0]: expected a finite number, got nan"),
@@ -427,7 +427,7 @@ def test_scene_name_from_the_api_is_escaped_in_the_header(tmp_path):
         compile_scene(bad)
 
 
-# ---- section 5: bench ----------------------------------------------------------------------------------------
+# ---- bench ----------------------------------------------------------------------------------------------------------
 
 def test_timer_queries_are_read_as_64_bits(ctx):
     # A GPU timestamp is nanoseconds of a running clock, far above 2^32 on any machine up for more than 4.3 s:

@@ -1,4 +1,4 @@
-"""Issue 14, section 6: what a new user hit in the live window and around it.
+"""What a new user hit in the live window and around it.
 
 Real `run --events` windows on Xvfb: manifest and scene-file errors carry their file, line and column as numbers
 (TOML syntax errors in the clickable `file:line:col: error:` form), a deleted file is named for what it is, and

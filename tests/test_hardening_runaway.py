@@ -1,4 +1,4 @@
-"""Runaway shaders and odd files: nothing hangs (issue 14, section 3, and signals during a save).
+"""Runaway shaders and odd files: nothing hangs (and signals during a save).
 
 Real subprocesses, real signals, real frames that take seconds on this renderer (a loop whose bound depends on a
 uniform, so the compiler cannot fold it; its length measured here, since a GPU runs in milliseconds what takes

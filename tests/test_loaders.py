@@ -45,7 +45,7 @@ def make_cubemap(first: Path) -> list[Path]:
 
 
 def make_volume(path: Path, size: tuple[int, int, int] = (4, 4, 4), channels: int = 1, fmt: int = 0) -> Path:
-    """A .bin volume as the spec lays it out: u32 signature, u32 x, y, z, u8 channels, u8 layout, u16 format."""
+    """A .bin volume as the site lays it out: u32 signature, u32 x, y, z, u8 channels, u8 layout, u16 format."""
     x, y, z = size
     header = struct.pack("<IIIIBBH", 0x004E4942, x, y, z, channels, 0, fmt)
     count = x * y * z * channels

@@ -1,4 +1,4 @@
-"""One renderer (issue 15): ImageRenderer is ProjectRenderer for one assembled image pass and draws the same bytes;
+"""One renderer: ImageRenderer is ProjectRenderer for one assembled image pass and draws the same bytes;
 it keeps its documented behaviour (black channels, shapes, unclamped floats, row 0 on top, its compile errors,
 release); the scene package reaches no GL module, read from its imports and from a real import."""
 

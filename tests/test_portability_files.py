@@ -22,6 +22,7 @@ from shadertoy_local.errors import OutputError
 from shadertoy_local.live.recorder import recording_path
 from shadertoy_local.output.files import (
     commit,
+    free_name,
     keep_beside,
     no_replace_place,
     part_file,
@@ -162,6 +163,17 @@ def test_temporary_and_generated_names_are_valid_on_windows(tmp_path):
     # What a real write leaves behind: the file, and nothing else.
     write_png(tmp_path / "frame.png", np.zeros((2, 2, 4), np.uint8))
     assert all(windows_valid(p.name) for p in tmp_path.iterdir())
+
+
+def test_free_names_never_overwrite_and_count_from_two(tmp_path):
+    """Screenshots and live recordings take free_name: the plain name, then -2, -3, ... (never a file replaced)."""
+    assert free_name(tmp_path, "shot_00012", ".png") == tmp_path / "shot_00012.png"
+    (tmp_path / "shot_00012.png").write_bytes(b"first")
+    (tmp_path / "shot_00012-2.png").write_bytes(b"second")
+    assert free_name(tmp_path, "shot_00012", ".png") == tmp_path / "shot_00012-3.png"
+    moment = dt.datetime(2024, 5, 6, 13, 14, 15)
+    recording_path(tmp_path, "scene", now=moment).write_bytes(b"")
+    assert recording_path(tmp_path, "scene", now=moment).name == "scene_20240506_131415-2.mp4"
 
 
 def test_process_exists_for_a_running_and_a_finished_process():

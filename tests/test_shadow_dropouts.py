@@ -1,4 +1,4 @@
-"""H13: no isolated soft-shadow drop-outs (issue 16, section 3): single pixels whose soft shadow reads 0 among
+"""H13: no isolated soft-shadow drop-outs (docs/raymarching.md, H13): single pixels whose soft shadow reads 0 among
 lit neighbours, where a march of the same shadow ray in small steps says they are lit.
 
 Each shader is compiled once into a probe program that renders, instead of the image, the soft shadow term of every

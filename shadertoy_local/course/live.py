@@ -378,16 +378,12 @@ class CourseWindow:
 
     def _screenshot(self) -> None:
         from shadertoy_local.errors import OutputError
-        from shadertoy_local.output.files import write_png
+        from shadertoy_local.output.files import free_name, write_png
 
         if self.image is None:
             self.messages.say("screenshot: nothing rendered yet")
             return
-        stem = f"{self.scene_name}_{self.frames_drawn:05d}"
-        path, n = self.screenshot_dir / f"{stem}.png", 1
-        while path.exists():  # never overwrite an earlier screenshot
-            n += 1
-            path = self.screenshot_dir / f"{stem}-{n}.png"
+        path = free_name(self.screenshot_dir, f"{self.scene_name}_{self.frames_drawn:05d}", ".png")
         try:
             write_png(path, self.image)
         except OutputError as exc:

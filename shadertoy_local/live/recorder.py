@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from shadertoy_local.errors import ShadertoyLocalError
+from shadertoy_local.output.files import free_name
 from shadertoy_local.output.video import FrameWriter, open_writer
 
 RECORD_FPS = 60.0
@@ -22,12 +23,7 @@ RECORD_FPS = 60.0
 def recording_path(folder: Path, stem: str, now: dt.datetime | None = None) -> Path:
     """A new file name in folder: <stem>_<date>_<time>.mp4, with -2, -3 ... if that exists."""
     moment = (now or dt.datetime.now()).strftime("%Y%m%d_%H%M%S")
-    path = folder / f"{stem}_{moment}.mp4"
-    n = 1
-    while path.exists():
-        n += 1
-        path = folder / f"{stem}_{moment}-{n}.mp4"
-    return path
+    return free_name(folder, f"{stem}_{moment}", ".mp4")
 
 
 class LiveRecorder:

@@ -469,7 +469,7 @@ class LiveWindow:
 
     def _screenshot(self) -> None:
         from shadertoy_local.errors import OutputError, RenderError
-        from shadertoy_local.output.files import write_png
+        from shadertoy_local.output.files import free_name, write_png
 
         renderer = self.reloader.renderer
         tick = self.clock.last
@@ -481,12 +481,7 @@ class LiveWindow:
         except RenderError as exc:
             self.messages.say(f"screenshot: {exc}")
             return
-        stem = f"{self.options.shader.stem}_{tick.frame:05d}"
-        path = self.options.screenshot_dir / f"{stem}.png"
-        n = 1
-        while path.exists():  # never overwrite an earlier screenshot
-            n += 1
-            path = self.options.screenshot_dir / f"{stem}-{n}.png"
+        path = free_name(self.options.screenshot_dir, f"{self.options.shader.stem}_{tick.frame:05d}", ".png")
         try:
             write_png(path, image)
         except OutputError as exc:

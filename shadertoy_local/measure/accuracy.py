@@ -1,5 +1,5 @@
 """Speed against error for a scene or a library shader: sweep the marcher's settings, measure each configuration's
-cost and its error against a reference, and mark the Pareto front (raymarching.md sections 3 to 5).
+cost and its error against a reference, and mark the Pareto front (docs/raymarching.md).
 
 - Reference: a scene file has a true one (its float64 twin traced by sdf.trace.reference_march from the scene's
   camera, through the same pixel points as the scene's GLSL camera, its pixel_offset included); a shader that
@@ -85,8 +85,9 @@ NAMED_VALUES = {
 }
 INTEGER_KEYS = {"RM_MAX_STEPS": 1, "RM_REFINE": 0, "RM_SHADOW_STEPS": 1}  # and their smallest values
 DEFAULT_SWEEP = ("eps=0.1,0.25,0.5,1.0", "omega=1.0,1.2,1.5")
-# The baseline of raymarching.md: omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4, a miss when
-# the budget runs out, no refinement, the floor of a compiled scene marched like the rest (RM_FLOOR_CLOSED_FORM 0).
+# The classic baseline (docs/raymarching.md): omega 1, hit at 1e-4 * t, 128 steps, tetrahedral normals with h 5e-4,
+# a miss when the budget runs out, no refinement, a compiled scene's floor marched like the rest
+# (RM_FLOOR_CLOSED_FORM 0).
 # The hit test is 1e-4 / RM_PIXEL_ANGLE footprints (= 1e-4 * t), so the pixel
 # angle itself stays the camera's: shading that filters by the footprint (a floor grid's line width, the shadow
 # bias) is the same in every configuration, and only the march differs. RM_EPS_MIN is the library's floor in both
@@ -107,10 +108,10 @@ class QualityTarget:
     defaults, hit thresholds of 0.05 to 4 pixels, omega 1.5, 16 and 8 steps; against the float64 twins, the
     gallery against itself):
     - holes and false hits: at most one pixel in 10^4. Runs out of steps show here first (0.08-78 % holes).
-    - depth p99: 1 pixel, not raymarching.md's 0.5. Without refinement a hit eps footprints off a surface seen
-      at a grazing angle a lies about eps / sin(a) footprints off along the ray: course Main's own no-refine
-      march at 0.1 pixel has 0.77 pixel at p99 with PSNR 41 dB and nothing else wrong. The configurations that
-      broke without a hole (16 steps on thin plates) had 1.8 pixels.
+    - depth p99: 1 pixel, not the hard cases' 0.5 (docs/raymarching.md). Without refinement a hit eps footprints off
+      a surface seen at a grazing angle a lies about eps / sin(a) footprints off along the ray: course Main's own
+      no-refine march at 0.1 pixel has 0.77 pixel at p99 with PSNR 41 dB and nothing else wrong. The configurations
+      that broke without a hole (16 steps on thin plates) had 1.8 pixels.
     - normal p95: 1 degree.
     - PSNR: 40 dB on the supersampled colour: silhouettes may move by about 0.1-0.15 pixel on edge-dense images
       at that size (a 0.25 pixel threshold gave 34-39 dB on four of the scenes; 0.05 pixel 46 dB or more on seven).

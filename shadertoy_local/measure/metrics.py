@@ -1,4 +1,4 @@
-"""The accuracy metrics of raymarching.md section 3, defined once: per-pixel test data against a reference.
+"""The accuracy metrics of docs/raymarching.md ("Metrics"), defined once: per-pixel test data against a reference.
 
 Conventions: `hit` arrays are bool, `t` arrays hold distances along the ray (anything where there is no hit),
 normals are unit vectors in (..., 3) arrays, and `footprint` is the width of a pixel at the reference distance

@@ -188,6 +188,16 @@ def no_replace_place(platform: str = sys.platform) -> Place:
     return place_by_rename if platform == "win32" else place_by_link
 
 
+def free_name(folder: Path, stem: str, suffix: str) -> Path:
+    """folder/<stem><suffix>, or the first of <stem>-2, <stem>-3, ... that does not exist yet: the names of
+    screenshots and live recordings, which never overwrite an earlier one."""
+    path, n = folder / f"{stem}{suffix}", 1
+    while path.exists():
+        n += 1
+        path = folder / f"{stem}-{n}{suffix}"
+    return path
+
+
 def keep_beside(tmp: Path, path: Path, *, place: Place | None = None) -> Path:
     """Move tmp to the first free name NAME.new.EXT, NAME.new2.EXT, ... beside path; returns that name."""
     place = place or no_replace_place()

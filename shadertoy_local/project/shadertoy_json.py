@@ -58,7 +58,7 @@ from shadertoy_local.textfile import read_file_bytes, read_source_text
 
 MISSING_MEDIA = ("error", "black")
 
-# The id table of the spec (section 5): API ids are numbers, site ids strings.
+# The site's id tables: API ids are numbers, site ids strings.
 BUFFER_IDS: dict[int | str, str] = {
     257: "A", 258: "B", 259: "C", 260: "D",
     "4dXGR8": "A", "XsXGR8": "B", "4sXGR8": "C", "XdfGR8": "D",

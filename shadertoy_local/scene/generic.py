@@ -1,4 +1,5 @@
-"""The generic scene shader: the baseline that compiled scenes are measured against (issue 8, section 4).
+"""The generic scene shader: the baseline that compiled scenes are measured against (docs/raymarching.md, "Model
+only what a scene needs").
 
 Built like the course template's shader: ONE fixed image-pass source for every scene. Its map() loops over uniform
 arrays of up to 20 spheres, 20 boxes and 20 tori and, for every object at every step, tests its operation code,
@@ -32,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from shadertoy_local.scene.catalog import march_defaults
-from shadertoy_local.scene.glsl import FAR, normalize
+from shadertoy_local.scene.glsl import COURSE_AO_DEFINES, FAR, normalize
 from shadertoy_local.scene.model import OPS, Scene, SceneObject
 from shadertoy_local.source.assembly import bundled_shader_dir
 
@@ -119,10 +120,8 @@ uniform float uOmega;
 #define RM_EPS_MIN uEpsMin
 #define RM_STEP_SCALE uStepScale
 #define RM_OMEGA uOmega
-// The course's AO (used only while uAO is on): taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
-#define RM_AO_START 0.001
-#define RM_AO_SPAN 0.15
-#define RM_AO_STRENGTH 2.0
+// The course's AO (used only while uAO is on), as compiled scenes define it:
+COURSE_AO_DEFINES
 
 #include <sdf/sphere.glsl>
 #include <sdf/box.glsl>
@@ -135,6 +134,7 @@ uniform float uOmega;
 #include <lighting/shadow.glsl>
 #include <lighting/ao.glsl>
 #include <lighting/shading.glsl>
+#include <lighting/sky.glsl>
 #include <camera.glsl>
 
 // One object's distance, its animation, repetition and rotation evaluated here, at every step.
@@ -204,13 +204,7 @@ vec3 sceneColor(vec3 p)
 
 vec3 sky(vec3 rd)
 {
-    vec3 col = uSkyColor - rd.y * rd.y * 0.5;
-    float below = 1.0 - clamp(rd.y, 0.0, 1.0);   // clamped: pow() of a negative base is undefined (a y over 1)
-    col = mix(col, 0.85 * uSkyHorizon, pow(below, 4.0));
-    float s = clamp(dot(rd, uSunDirection), 0.0, 1.0);
-    col += 0.25 * uSunColor * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)
-        + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);
-    return mix(col, 0.68 * uSkyGround, pow(below, 16.0));
+    return rmSceneSky(rd, uSkyColor, uSkyHorizon, uSkyGround, uSunDirection, uSunColor);
 }
 
 void mainImage(out vec4 fragColor, in vec2 fragCoord)
@@ -254,7 +248,8 @@ def generic_shader(defines: tuple[tuple[str, str], ...] = ()) -> str:
     """The generic shader's GLSL text for an image pass: the same for every scene with the same library options
     (a scene's [defines], e.g. the course scenes' march and normal settings, which are compile-time)."""
     head = "".join(f"#ifndef {name}\n#define {name} {value}\n#endif\n" for name, value in defines)
-    return head + _GENERIC_GLSL.replace("FAR_DISTANCE", _glsl_float(FAR))
+    return head + _GENERIC_GLSL.replace("FAR_DISTANCE", _glsl_float(FAR)).replace("COURSE_AO_DEFINES",
+                                                                                "\n".join(COURSE_AO_DEFINES))
 
 
 def _glsl_float(x: float) -> str:

@@ -34,6 +34,8 @@ from shadertoy_local.scene.model import Scene, SceneError, SceneObject, Vec3
 from shadertoy_local.scene.plan import BoundChoice, ObjectPlan, ScenePlan, choose_bounds, plan_scene
 
 FAR = 100.0  # the running distance before the first object when there is no floor (the course's value)
+# The course's AO (lighting/ao.glsl's settings): taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
+COURSE_AO_DEFINES = ("#define RM_AO_START 0.001", "#define RM_AO_SPAN 0.15", "#define RM_AO_STRENGTH 2.0")
 # library_file reads every sdf/ file: remembered, so live_values (called per frame while a control moves) is cheap.
 _library_file = lru_cache(maxsize=None)(library_file)
 
@@ -503,8 +505,7 @@ def _compile(s: Scene, v: _Values) -> str:
         defines.append(f"#define RM_BOUND_COUNT {len(plan.regions)}")
     defines += [f"#define {name} {value}" for name, value in s.defines]
     if s.ao.enabled:
-        # The course's AO: taps at 0.001 + 0.15 i / 4, weights falling by 0.95, 1 - 2 occ.
-        defines += ["#define RM_AO_START 0.001", "#define RM_AO_SPAN 0.15", "#define RM_AO_STRENGTH 2.0"]
+        defines += COURSE_AO_DEFINES
         features.append("AO")
     e.include("raymarch.glsl")
     if s.shadows.enabled:
@@ -530,22 +531,10 @@ def _compile(s: Scene, v: _Values) -> str:
     sun_direction = (f"normalize({v('sun_direction', s.sun.direction)})" if live
                      else vec(normalize(s.sun.direction)))
     sun_colour = v("sun_color", s.sun.color)
-    sky_fn = [
-        "// Sky: zenith colour darkening toward the horizon colour, sun glow, and the ground colour below.",
-        "vec3 sky(vec3 rd)",
-        "{",
-        f"    vec3 col = {v('sky_color', s.sky.color)} - rd.y * rd.y * 0.5;",
-        "    // A normalised y can exceed 1 by an ulp (NVIDIA's normalize), and pow() of a negative base is undefined",
-        "    // (NaN there, a black pixel after max()): the base is clamped.",
-        "    float below = 1.0 - clamp(rd.y, 0.0, 1.0);",
-        f"    col = mix(col, 0.85 * {v('sky_horizon', s.sky.horizon)}, pow(below, 4.0));",
-        "    float s = clamp(dot(rd, SUN_DIRECTION), 0.0, 1.0);",
-        f"    col += 0.25 * {sun_colour} * pow(s, 5.0) + 0.25 * vec3(1.0, 0.8, 0.6) * pow(s, 64.0)"
-        " + 0.2 * vec3(1.0, 0.8, 0.6) * pow(s, 512.0);",
-        f"    return mix(col, 0.68 * {v('sky_ground', s.sky.ground)}, pow(below, 16.0));",
-        "}",
-        "",
-    ]
+    e.include("lighting/sky.glsl")
+    sky_fn = ["// The sky of [sky] and [sun] (lighting/sky.glsl).", "vec3 sky(vec3 rd)", "{",
+              f"    return rmSceneSky(rd, {v('sky_color', s.sky.color)}, {v('sky_horizon', s.sky.horizon)},",
+              f"                      {v('sky_ground', s.sky.ground)}, SUN_DIRECTION, {sun_colour});", "}", ""]
     light_terms = []
     if s.sun.position is not None:
         light_terms.append("        vec3 l = normalize(SUN_POSITION - p);   // the sun is a point: its direction here")

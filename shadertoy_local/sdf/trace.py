@@ -3,7 +3,7 @@ reference march of any distance function written with the twins.
 
 Rays are arrays: origins `ro` and unit directions `rd` of shape (N, 3). A miss is t = inf.
 
-The reference march (for scenes without an analytic answer) follows raymarching.md section 4: sphere tracing
+The reference march (for scenes without an analytic answer) follows docs/raymarching.md, "References": sphere tracing
 with steps of d / L (L the field's Lipschitz constant, measured or known), a tiny relative hit threshold, a large
 step budget, and bisection wherever a step crosses the surface (a sign change), so a field that is not quite
 L-Lipschitz still gives the first crossing instead of a tunnelled one.

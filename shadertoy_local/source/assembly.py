@@ -3,7 +3,7 @@
 Layout of an assembled image pass::
 
     #version 300 es | 330 core
-    <header: precision, uniforms in the spec's order, HW_PERFORMANCE, iGlobalTime>   file 1
+    <header: precision, uniforms in the site's order, HW_PERFORMANCE, iGlobalTime>   file 1
     <defines given by the caller (-D NAME=VALUE), if any>                           file 3
     <Common code, includes expanded>                                                file k
     <the pass's code, includes expanded>                                            file k

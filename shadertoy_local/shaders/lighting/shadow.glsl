@@ -78,7 +78,7 @@ float rmSoftShadowImproved(vec3 ro, vec3 rd, float tmin, float tmax, float k)
         // ray moves away from the occluder) the plane lies where earlier samples already cleared the ray, and as
         // h -> 2 prevH (leaving straight along a normal: a light above a floor, the point of a sphere that faces
         // it, or any ray receding from a convex object) it shrinks to the point behind both spheres, on the
-        // surface the ray left, even behind the ray's origin: d = 0, a shadow of 0 (issue 16, H13).
+        // surface the ray left, even behind the ray's origin: d = 0, a shadow of 0 (docs/raymarching.md, H13).
         float y = plainStep ? min(h * h / (2.0 * prevH), prevH) : 0.0;
         float d = sqrt(max(h * h - y * y, 0.0));
         res = min(res, k * d / max(t - y, 1e-6));
