@@ -42,6 +42,7 @@ from shadertoy_local.scene.model import (
     AMBIENT_FROM,
     BOUND_MODES,
     BUDGET_POLICIES,
+    COLOR_LIMIT,
     FAR_FROM,
     OPS,
     SHADOW_KINDS,
@@ -49,6 +50,7 @@ from shadertoy_local.scene.model import (
     SceneError,
     SceneObject,
     dotted,
+    limit_of,
     parse_scene_text,
 )
 from shadertoy_local.textfile import read_source_text
@@ -631,8 +633,8 @@ class SceneDocument:
         out = []
         for f in fields(self._scene):
             if f.path == ("camera", "focal_length") and self._backend.get(("camera", "fov")) is not _MISSING:
-                f = Field(("camera", "fov"), "camera", "fov", "float", minimum=0.0, maximum=179.0,
-                          above_minimum=True, speed=0.25)
+                fov: Path = ("camera", "fov")
+                f = Field(fov, "camera", "fov", "float", speed=0.25, **_limits(fov, "float"))
             elif f.path[0] == "defines":
                 v = self._backend.get(f.path)
                 kind = "bool" if isinstance(v, bool) else "int" if isinstance(v, int) else "float"
@@ -767,6 +769,14 @@ class Field:
 _MOVE, _SIZE, _ANGLE, _COLOUR, _FINE = 0.01, 0.005, 0.5, 0.005, 0.001
 
 
+def _limits(path: Path, kind: str) -> dict[str, Any]:
+    """A field's minimum, maximum and above_minimum: the loader's (model.LIMITS; COLOR_LIMIT per component)."""
+    limit = COLOR_LIMIT if kind == "color" else limit_of(path)
+    if limit is None:
+        return {}
+    return {"minimum": limit.minimum, "maximum": limit.maximum, "above_minimum": limit.open}
+
+
 def fields(scene: Scene) -> list[Field]:
     """Every editable value of `scene`, in the panel's order: camera, sun, lights, sky, floor, shadows, ao,
     march, outline, output, defines, then each object. Optional values the scene leaves out (sun.position,
@@ -774,18 +784,18 @@ def fields(scene: Scene) -> list[Field]:
     out: list[Field] = []
 
     def add(path: Path, kind: str, speed: float = _MOVE, *, group: str | None = None, label: str | None = None,
-            **limits: Any) -> None:
+            choices: tuple[str, ...] = ()) -> None:
         structural = kind in ("bool", "choice") or path == ("march", "max_steps")
-        out.append(Field(path, group or dotted(path[:-1]), label or str(path[-1]), kind, speed=speed,
-                         structural=structural, **limits))
+        out.append(Field(path, group or dotted(path[:-1]), label or str(path[-1]), kind, choices, speed=speed,
+                         structural=structural, **_limits(path, kind)))
 
-    def colour(path: Path, **kw: Any) -> None:
-        add(path, "color", _COLOUR, minimum=0.0, **kw)
+    def colour(path: Path) -> None:
+        add(path, "color", _COLOUR)
 
     add(("camera", "position"), "vec3")
     add(("camera", "target"), "vec3")
     add(("camera", "roll"), "float", _ANGLE)
-    add(("camera", "focal_length"), "float", _FINE * 10, minimum=0.0, above_minimum=True)
+    add(("camera", "focal_length"), "float", _FINE * 10)
     add(("camera", "pixel_offset"), "vec2", 0.05)
     add(("sun", "direction"), "vec3", 0.05)
     colour(("sun", "color"))
@@ -794,10 +804,10 @@ def fields(scene: Scene) -> list[Field]:
     for i, _ in enumerate(scene.lights):
         add(("lights", i, "position"), "vec3")
         colour(("lights", i, "color"))
-        add(("lights", i, "intensity"), "float", _MOVE, minimum=0.0)
+        add(("lights", i, "intensity"), "float", _MOVE)
     for key in ("color", "horizon", "ground"):
         colour(("sky", key))
-    add(("sky", "ambient"), "float", _COLOUR, minimum=0.0)
+    add(("sky", "ambient"), "float", _COLOUR)
     add(("sky", "ambient_from"), "choice", choices=AMBIENT_FROM)
     add(("floor", "enabled"), "bool")
     add(("floor", "height"), "float")
@@ -805,25 +815,25 @@ def fields(scene: Scene) -> list[Field]:
     colour(("floor", "color"))
     add(("shadows", "enabled"), "bool")
     add(("shadows", "kind"), "choice", choices=SHADOW_KINDS)
-    add(("shadows", "width"), "float", _FINE, minimum=0.0, above_minimum=True)
-    add(("shadows", "tmin"), "float", _FINE / 10, minimum=0.0)
-    add(("shadows", "tmax"), "float", 0.05, minimum=0.0, above_minimum=True)   # and above tmin
+    add(("shadows", "width"), "float", _FINE)
+    add(("shadows", "tmin"), "float", _FINE / 10)
+    add(("shadows", "tmax"), "float", 0.05)   # and above tmin
     add(("ao", "enabled"), "bool")
-    add(("march", "max_steps"), "int", 1.0, minimum=1, maximum=100_000)
+    add(("march", "max_steps"), "int", 1.0)
     if scene.march.epsilon is not None:
-        add(("march", "epsilon"), "float", _FINE / 10, minimum=0.0, above_minimum=True)
-    add(("march", "step_scale"), "float", _SIZE, minimum=0.0, maximum=1.0, above_minimum=True)
+        add(("march", "epsilon"), "float", _FINE / 10)
+    add(("march", "step_scale"), "float", _SIZE)
     if scene.march.omega is not None:
-        add(("march", "omega"), "float", _SIZE, minimum=1.0, maximum=2.0)
-    add(("march", "far_plane"), "float", 1.0, minimum=0.0, above_minimum=True)
-    add(("march", "max_distance"), "float", 1.0, minimum=0.0, above_minimum=True)
+        add(("march", "omega"), "float", _SIZE)
+    add(("march", "far_plane"), "float", 1.0)
+    add(("march", "max_distance"), "float", 1.0)
     add(("march", "far_from"), "choice", choices=FAR_FROM)
     add(("march", "budget"), "choice", choices=BUDGET_POLICIES)
     add(("march", "bounds"), "choice", choices=BOUND_MODES)
     add(("outline", "enabled"), "bool")
-    add(("outline", "width"), "float", _FINE, minimum=0.0, above_minimum=True)
+    add(("outline", "width"), "float", _FINE)
     colour(("outline", "color"))
-    add(("output", "gamma"), "float", _SIZE, minimum=0.0, above_minimum=True)
+    add(("output", "gamma"), "float", _SIZE)
     for name, text in scene.defines:
         is_float = any(c in text for c in ".eE")
         speed = (abs(float(text)) * 0.01 or 0.01) if is_float else 1.0
@@ -839,10 +849,11 @@ def _object_fields(i: int, obj: SceneObject) -> list[Field]:
     out: list[Field] = []
 
     def add(key: str | tuple[str | int, ...], kind: str, speed: float = _MOVE, *, label: str | None = None,
-            **kw: Any) -> None:
+            choices: tuple[str, ...] = ()) -> None:
         keys = key if isinstance(key, tuple) else (key,)
-        out.append(Field(("objects", i, *keys), group, label or ".".join(str(k) for k in keys), kind, speed=speed,
-                         structural=kind in ("bool", "choice"), **kw))
+        path = ("objects", i, *keys)
+        out.append(Field(path, group, label or ".".join(str(k) for k in keys), kind, choices, speed=speed,
+                         structural=kind in ("bool", "choice"), **_limits(path, kind)))
 
     for j, (glsl_type, name) in enumerate(obj.overload.params):
         add(("args", j), glsl_type, _SIZE, label=name)
@@ -851,14 +862,14 @@ def _object_fields(i: int, obj: SceneObject) -> list[Field]:
         add("quaternion", "vec4", _SIZE)
     else:
         add("rotation", "vec3", _ANGLE)
-    add("scale", "float", _SIZE, minimum=0.0, above_minimum=True)
-    add("round", "float", _FINE, minimum=0.0)
-    add("color", "color", _COLOUR, minimum=0.0)
+    add("scale", "float", _SIZE)
+    add("round", "float", _FINE)
+    add("color", "color", _COLOUR)
     if obj.trap_color is not None:
-        add("trap_color", "color", _COLOUR, minimum=0.0)
+        add("trap_color", "color", _COLOUR)
     add("op", "choice", choices=OPS)
-    add("smooth", "float", _FINE, minimum=0.0)
-    add("repeat", "float", _MOVE, minimum=0.0)
+    add("smooth", "float", _FINE)
+    add("repeat", "float", _MOVE)
     add(("animate_position", "amplitude"), "vec3")
     add(("animate_position", "speed"), "float")
     if obj.quaternion is None:  # the loader animates only Euler rotations

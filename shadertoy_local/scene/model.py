@@ -41,6 +41,49 @@ BUDGET_POLICIES = ("best", "miss", "last")  # a primary ray that runs out of ste
 BOUND_MODES = ("auto", "span", "regions", "off")
 
 
+@dataclass(frozen=True)
+class Limit:
+    """The range a scene-file number may take: at least `minimum` (more than it when `open`), at most `maximum`."""
+
+    minimum: float | None = None
+    maximum: float | None = None
+    open: bool = False
+
+
+# Every limited number of a scene file, by section and key ("lights" and "objects" for each of their tables): the
+# loader refuses what lies outside (_Table.number, _Table.integer), the panel's fields clamp to the same range
+# (edit.fields). Colours have COLOR_LIMIT per component.
+LIMITS: dict[tuple[str, str], Limit] = {
+    ("camera", "focal_length"): Limit(0.0, open=True),
+    ("camera", "fov"): Limit(0.0, 179.0, open=True),
+    ("lights", "intensity"): Limit(0.0),
+    ("sky", "ambient"): Limit(0.0),
+    ("shadows", "width"): Limit(0.0, open=True),
+    ("shadows", "tmin"): Limit(0.0),
+    ("shadows", "tmax"): Limit(0.0, open=True),   # and more than tmin
+    ("march", "max_steps"): Limit(1, 100_000),
+    ("march", "epsilon"): Limit(0.0, open=True),
+    ("march", "step_scale"): Limit(0.0, 1.0, open=True),
+    ("march", "omega"): Limit(1.0, 2.0),
+    ("march", "far_plane"): Limit(0.0, open=True),
+    ("march", "max_distance"): Limit(0.0, open=True),
+    ("outline", "width"): Limit(0.0, open=True),
+    ("output", "gamma"): Limit(0.0, open=True),
+    ("objects", "scale"): Limit(0.0, open=True),
+    ("objects", "round"): Limit(0.0),
+    ("objects", "smooth"): Limit(0.0),
+    ("objects", "repeat"): Limit(0.0),
+}
+COLOR_LIMIT = Limit(0.0)
+
+
+def limit_of(path: tuple[str | int, ...]) -> Limit | None:
+    """The Limit of the value at a field path such as ("march", "omega") or ("objects", 2, "scale"), if it has one
+    (a value nested deeper, such as an animation's speed, has none)."""
+    names = tuple(p for p in path if isinstance(p, str))
+    return LIMITS.get((names[0], names[1])) if len(names) == 2 else None
+
+
 class SceneError(ProjectError):
     """A scene file that cannot be used: one line naming the file, line, field and the fix."""
 
@@ -205,8 +248,8 @@ class _Table:
         self.known.add(key)  # an optional field asked about is one this table allows, even when absent
         return key in self.data
 
-    def number(self, key: str, default: float, *, minimum: float | None = None, above: float | None = None,
-               maximum: float | None = None) -> float:
+    def number(self, key: str, default: float) -> float:
+        """The number at key (default when absent), within its LIMITS entry if it has one."""
         v = self._get(key)
         if v is None:
             return default
@@ -215,20 +258,25 @@ class _Table:
             self.ctx.fail(where, f"expected a number, got {_kind(v)}")
         if not math.isfinite(v):
             self.ctx.fail(where, f"expected a finite number, got {_short(v)}")
-        if minimum is not None and v < minimum:
-            self.ctx.fail(where, f"must be at least {minimum:g}, got {v:g}")
-        if above is not None and v <= above:
-            self.ctx.fail(where, f"must be greater than {above:g}, got {v:g}")
-        if maximum is not None and v > maximum:
-            self.ctx.fail(where, f"must be at most {maximum:g}, got {v:g}")
+        limit = limit_of(where) or Limit()
+        if limit.minimum is not None and not limit.open and v < limit.minimum:
+            self.ctx.fail(where, f"must be at least {limit.minimum:g}, got {v:g}")
+        if limit.minimum is not None and limit.open and v <= limit.minimum:
+            self.ctx.fail(where, f"must be greater than {limit.minimum:g}, got {v:g}")
+        if limit.maximum is not None and v > limit.maximum:
+            self.ctx.fail(where, f"must be at most {limit.maximum:g}, got {v:g}")
         return float(v)
 
-    def integer(self, key: str, default: int, *, minimum: int, maximum: int) -> int:
+    def integer(self, key: str, default: int) -> int:
+        """The whole number at key (default when absent), within its LIMITS entry (which every integer has)."""
         v = self._get(key)
         if v is None:
             return default
-        if isinstance(v, bool) or not isinstance(v, int) or not minimum <= v <= maximum:
-            self.ctx.fail((*self.path, key), f"expected a whole number from {minimum} to {maximum}, got {v!r}")
+        limit = limit_of((*self.path, key))
+        assert limit is not None, f"{key}: an integer without a LIMITS entry"
+        low, high = int(limit.minimum or 0), int(limit.maximum or 0)
+        if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
+            self.ctx.fail((*self.path, key), f"expected a whole number from {low} to {high}, got {v!r}")
         return int(v)
 
     def vec(self, key: str, n: int, default: Any) -> Any:
@@ -241,7 +289,7 @@ class _Table:
 
     def color(self, key: str, default: Vec3) -> Vec3:
         c = self.vec(key, 3, default)
-        if any(x < 0.0 for x in c):
+        if any(x < (COLOR_LIMIT.minimum or 0.0) for x in c):
             self.ctx.fail((*self.path, key), f"colour components must be >= 0 (linear 0..1), got {list(c)}")
         return c
 
@@ -416,11 +464,11 @@ def _bound_mode(m: _Table) -> str:
 def _read(top: _Table, path: FilePath | None) -> Scene:
     name = top.text("name", path.stem if path else "scene")
     c = top.table("camera")
-    focal = c.number("focal_length", 2.0, above=0.0)
+    focal = c.number("focal_length", 2.0)
     if c.has("fov"):
         if c.has("focal_length"):
             c.ctx.fail((*c.path, "fov"), "give focal_length or fov, not both")
-        fov = c.number("fov", 53.13, above=0.0, maximum=179.0)
+        fov = c.number("fov", 53.13)
         focal = 1.0 / math.tan(math.radians(fov) / 2.0)
     camera = Camera(c.vec("position", 3, Camera.position), c.vec("target", 3, Camera.target),
                     c.number("roll", 0.0), focal, c.vec("pixel_offset", 2, Camera.pixel_offset))
@@ -443,11 +491,11 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
         if not lt.has("position"):
             lt.ctx.fail(lt.path, "a light needs a position = [x, y, z]")
         lights.append(Light(lt.vec("position", 3, None), lt.color("color", (1.0, 1.0, 1.0)),
-                            lt.number("intensity", 1.0, minimum=0.0)))
+                            lt.number("intensity", 1.0)))
         lt.done()
     k = top.table("sky")
     sky = Sky(k.color("color", Sky.color), k.color("horizon", Sky.horizon), k.color("ground", Sky.ground),
-              k.number("ambient", Sky.ambient, minimum=0.0), k.choice("ambient_from", AMBIENT_FROM, "normal"))
+              k.number("ambient", Sky.ambient), k.choice("ambient_from", AMBIENT_FROM, "normal"))
     k.done()
     f = top.table("floor")
     floor = Floor(f.boolean("enabled", top.has("floor")), f.number("height", 0.0), f.color("color", Floor.color),
@@ -455,8 +503,8 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
     f.done()
     sh = top.table("shadows")
     shadows = Shadows(sh.boolean("enabled", True), sh.choice("kind", SHADOW_KINDS, "soft"),
-                      sh.number("width", Shadows.width, above=0.0), sh.number("tmin", Shadows.tmin, minimum=0.0),
-                      sh.number("tmax", Shadows.tmax, above=0.0))
+                      sh.number("width", Shadows.width), sh.number("tmin", Shadows.tmin),
+                      sh.number("tmax", Shadows.tmax))
     if shadows.tmax <= shadows.tmin:
         sh.ctx.fail((*sh.path, "tmax"), f"must be greater than tmin ({shadows.tmin:g})")
     sh.done()
@@ -464,20 +512,20 @@ def _read(top: _Table, path: FilePath | None) -> Scene:
     ao = AO(a.boolean("enabled", True))
     a.done()
     m = top.table("march")
-    march = March(m.integer("max_steps", 100, minimum=1, maximum=100_000),
-                  m.number("epsilon", 0.0, above=0.0) if m.has("epsilon") else None,
-                  m.number("step_scale", 1.0, above=0.0, maximum=1.0),
-                  m.number("omega", 1.0, minimum=1.0, maximum=2.0) if m.has("omega") else None,
-                  m.number("far_plane", 700.0, above=0.0), m.number("max_distance", 1000.0, above=0.0),
+    march = March(m.integer("max_steps", 100),
+                  m.number("epsilon", 0.0) if m.has("epsilon") else None,
+                  m.number("step_scale", 1.0),
+                  m.number("omega", 1.0) if m.has("omega") else None,
+                  m.number("far_plane", 700.0), m.number("max_distance", 1000.0),
                   m.choice("far_from", FAR_FROM, "camera"), m.choice("budget", BUDGET_POLICIES, "best"),
                   _bound_mode(m))
     m.done()
     o = top.table("outline")
-    outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05, above=0.0),
+    outline = Outline(o.boolean("enabled", top.has("outline")), o.number("width", 0.05),
                       o.color("color", (0.0, 0.0, 0.0)))
     o.done()
     out = top.table("output")
-    output = Output(out.number("gamma", 0.4545, above=0.0))
+    output = Output(out.number("gamma", 0.4545))
     out.done()
     raw_objects = top._get("objects") or []
     if not isinstance(raw_objects, list):
@@ -535,11 +583,11 @@ def _object(t: _Table) -> SceneObject:
     obj = SceneObject(
         shape=prim, overload=overload, args=tuple(tuple(a) if isinstance(a, list) else float(a) for a in args),
         position=t.vec("position", 3, (0.0, 0.0, 0.0)), rotation=t.vec("rotation", 3, (0.0, 0.0, 0.0)),
-        quaternion=quaternion, scale=t.number("scale", 1.0, above=0.0), round=t.number("round", 0.0, minimum=0.0),
+        quaternion=quaternion, scale=t.number("scale", 1.0), round=t.number("round", 0.0),
         color=t.color("color", (0.8, 0.8, 0.8)),
         trap_color=t.color("trap_color", (0.0, 0.0, 0.0)) if t.has("trap_color") else None,
-        op=t.choice("op", OPS, "union"), smooth=t.number("smooth", 0.0, minimum=0.0),
-        repeat=t.number("repeat", 0.0, minimum=0.0), animate_position=_wave(t, "animate_position"),
+        op=t.choice("op", OPS, "union"), smooth=t.number("smooth", 0.0),
+        repeat=t.number("repeat", 0.0), animate_position=_wave(t, "animate_position"),
         animate_rotation=_wave(t, "animate_rotation"), line=t.ctx.locator.line_of(t.path))
     if obj.quaternion is not None and obj.animate_rotation.active:
         t.ctx.fail((*t.path, "animate_rotation"), "animate a rotation given in Euler degrees (rotation = [...])")
