@@ -165,7 +165,7 @@ def test_one_sphere_holds_only_what_it_uses():
     assert glsl.count("float object") == 1 and "p.y" not in glsl  # one object, no floor
     rich = expanded(compile_scene(parse_scene_text(RICH, "rich.toml", fmt="toml")))
     for name in ("sdRoundBox", "sdTorus", "sdCappedCylinder", "opRepetition", "qFromEulerDeg", "rmSoftShadow",
-                 "rmAO", "closest <", "toLight0", "gPosition1", "gRotation2"):
+                 "rmAO", "closest <", "rmPointLight(p, n, ", "gPosition1", "gRotation2"):
         assert name in rich, name
 
 

@@ -135,6 +135,7 @@ COURSE_AO_DEFINES
 #include <lighting/ao.glsl>
 #include <lighting/shading.glsl>
 #include <lighting/sky.glsl>
+#include <lighting/point_light.glsl>
 #include <camera.glsl>
 
 // One object's distance, its animation, repetition and rotation evaluated here, at every step.
@@ -229,10 +230,7 @@ void mainImage(out vec4 fragColor, in vec2 fragCoord)
         vec3 light = uAmbient * sky(uAmbientView == 1 ? rd : n);
         if (uAO == 1) light = light * rmAO(p, n) * (0.5 + 0.5 * n.y);
         light += uSunColor * sun;
-        for (int j = 0; j < uLightCount; j++) {
-            vec3 toLight = uLightPosition[j] - p;
-            light += uLightColor[j] * rmLambert(n, normalize(toLight)) / dot(toLight, toLight);
-        }
+        for (int j = 0; j < uLightCount; j++) light += rmPointLight(p, n, uLightPosition[j], uLightColor[j]);
         col = sceneColor(p) * light;
     }
     // the outline only where the ray sees the sky (glsl.py's rule: a ray headed into the floor that stopped short

@@ -564,13 +564,13 @@ def _compile(s: Scene, v: _Values) -> str:
         ao = "rmAO(p, n) * (0.5 + 0.5 * n.y)" if s.ao.enabled else "1.0"
         light_terms.append(f"        vec3 light = {ambient} * {ao}{ambient_note}")
     light_terms.append("        light += SUN_COLOR * sun;")
+    if s.lights:
+        e.include("lighting/point_light.glsl")
     for j, lt in enumerate(s.lights):
         at = f"lights_{j}_"
         power = (f"{v(at + 'color', lt.color)} * {v(at + 'intensity', lt.intensity)}" if live
                  else vec(tuple(c * lt.intensity for c in lt.color)))
-        light_terms += [f"        vec3 toLight{j} = {v(at + 'position', lt.position)} - p;",
-                        f"        light += {power} * "
-                        f"rmLambert(n, normalize(toLight{j})) / dot(toLight{j}, toLight{j});"]
+        light_terms.append(f"        light += rmPointLight(p, n, {v(at + 'position', lt.position)}, {power});")
     far = v("march_far_plane", s.march.far_plane)
     far_test = f"length(p) <= {far}" if s.march.far_from == "origin" else f"h.t <= {far}"
     off = s.camera.pixel_offset
