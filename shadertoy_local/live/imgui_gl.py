@@ -33,7 +33,7 @@ from shadertoy_local.input import framebuffer_scale
 if TYPE_CHECKING:
     import moderngl
 
-PANEL_INSTALL_HINT = "pip install 'shadertoy-local[panel]'"
+PANEL_INSTALL_HINT = "pip install 'shadertoy-local[panel]' (Python 3.11 or later: imgui-bundle's wheels)"
 DEFAULT_FONT_SIZE = 16.0  # px in window coordinates: ImGui's 13 px bitmap font is hard to read on today's screens
 MIN_DELTA_TIME = 1e-6     # ImGui refuses a zero frame time after the first frame (a first frame or a paused clock)
 
