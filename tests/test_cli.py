@@ -219,3 +219,15 @@ def test_defines_and_time_wrap_reach_the_shader(tmp_path):
     px = np.load(out)[0, 0]
     assert px[0] == 3.0 and px[2] == 1.0
     assert px[1] == pytest.approx(86400.13 % 6.283185307179586, abs=1e-6)  # float32 of 86400.13 alone is 86400.13281
+
+
+def test_a_reader_that_stops_early_gets_no_traceback():
+    """`shadertoy-local info | head -1`: the pipe closes before the output is written; one quiet exit, no traceback."""
+    proc = subprocess.Popen([sys.executable, "-m", "shadertoy_local", "info"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()   # as head does once it has its lines
+    with proc.stderr:
+        err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 1, err
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
