@@ -22,12 +22,6 @@ ERRORS = {
 }
 
 
-@pytest.fixture
-def col():
-    """col(c) is the column to expect: c on every driver (Mesa reports it, the tool finds it on the others)."""
-    return lambda c: c
-
-
 def compile_errors(ctx, source: ShaderSource, **kw) -> list:
     with pytest.raises(ShaderCompileError) as info:
         ImageRenderer(ctx, assemble_image_pass(source, **kw))
@@ -41,9 +35,9 @@ def write(path: Path, text: str) -> Path:
 
 
 @pytest.fixture(params=sorted(ERRORS))
-def bad(request, col):
-    code, column = ERRORS[request.param]
-    return code, col(column)
+def bad(request):
+    """(code, the column to expect): the same on every driver (Mesa reports it, the tool finds it on the others)."""
+    return ERRORS[request.param]
 
 
 @pytest.fixture(params=["300es", "330"])

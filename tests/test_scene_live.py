@@ -23,6 +23,7 @@ from shadertoy_local.errors import UsageTypeError
 from shadertoy_local.scene import Scene, SceneError, load_scene, parse_scene_text
 from shadertoy_local.scene.glsl import compile_scene, live_signature, live_values
 from shadertoy_local.scene.model import Light
+from shadertoy_local.sdf import fractals
 from shadertoy_local.source.assembly import bundled_shader_dir
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -80,13 +81,13 @@ def renders(session_ctx) -> Iterator[tuple[LiveRender, Render]]:
 # A fractal's gradient normal is ill-conditioned: on NVIDIA two hits at the same t, whose distances differ in the
 # third digit of a 5e-6 residual (uniforms against literals), gave normals 0.9 degrees apart: 2 pixels of 14,400 at
 # 0.0052. A scene with a fractal may have FRACTAL_PIXELS such pixels, each within FRACTAL_TOL.
-FRACTAL_FILES = {"sdf/mandelbulb.glsl", "sdf/apollonian.glsl"}
 FRACTAL_PIXELS = 8      # 0.05 % of SIZE
 FRACTAL_TOL = 0.02
 
 
 def has_fractal(s: Scene) -> bool:
-    return any(o.shape.file in FRACTAL_FILES for o in s.objects)
+    """Whether an object is one of the library's fractals (its float64 twin lives in shadertoy_local.sdf.fractals)."""
+    return any(o.shape.twin().__module__ == fractals.__name__ for o in s.objects)
 
 
 def assert_same(live: np.ndarray, constant: np.ndarray, what: str, fractal: bool = False) -> None:

@@ -273,8 +273,8 @@ class _Table:
         if v is None:
             return default
         limit = limit_of((*self.path, key))
-        assert limit is not None, f"{key}: an integer without a LIMITS entry"
-        low, high = int(limit.minimum or 0), int(limit.maximum or 0)
+        assert limit and limit.minimum is not None and limit.maximum is not None, f"{key}: no LIMITS range"
+        low, high = int(limit.minimum), int(limit.maximum)
         if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
             self.ctx.fail((*self.path, key), f"expected a whole number from {low} to {high}, got {v!r}")
         return int(v)
