@@ -32,6 +32,25 @@ def pipeline_measured(session_ctx) -> None:
     auto_choice(session_ctx)
 
 
+@pytest.fixture(scope="session")
+def slow(session_ctx):
+    """slow(pipeline="auto"): tests/runaway.py's Slow for that pipeline on this renderer ("auto": the one the
+    commands choose), measured once per test process."""
+    from runaway import Slow, measure_slow
+
+    from shadertoy_local.gl.pipeline import resolve_pipeline
+
+    found: dict[str, Slow] = {}
+
+    def make(pipeline: str = "auto") -> Slow:
+        chosen = resolve_pipeline(session_ctx, pipeline)
+        if chosen not in found:
+            found[chosen] = measure_slow(session_ctx, chosen)
+        return found[chosen]
+
+    return make
+
+
 @pytest.fixture
 def ctx(session_ctx) -> Iterator:
     """The session context; fails the test if it leaves a GL error behind."""

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from runaway import SLOW_SIZE_ARG
 
 pytestmark = pytest.mark.skipif(not __import__("shutil").which("git"), reason="git is not installed")
 
@@ -305,21 +306,19 @@ def test_an_include_folder_inside_the_repository_comes_from_each_revision(tmp_pa
     assert_cleaned(tmp_path)
 
 
-def test_a_frame_over_its_time_limit_stops_and_removes_the_checkouts(repo, tmp_path):
+def test_a_frame_over_its_time_limit_stops_and_removes_the_checkouts(repo, tmp_path, slow):
     """The watchdog ends the process (the GPU work cannot be interrupted): the checkouts are removed first, and
-    its message names the revision's file as git names it."""
-    slow = """void mainImage(out vec4 fragColor, in vec2 fragCoord) {
-    float s = 0.0;
-    for (int i = 0; i < 2000000; i++) s += sin(float(i) + fragCoord.x) * 1e-9;
-    fragColor = vec4(s, 0.0, 0.0, 1.0);
-}
-"""
-    head = commit(repo, {"shaders/slow.glsl": slow}, "slow")
+    its message names the revision's file as git names it. The frame is long by this renderer's measure
+    (tests/runaway.py), as a fixed loop count long enough for a GPU would hold it for minutes."""
+    frame = slow()
+    code = frame.shader.replace("iFrame < 3", "iFrame < 0")   # frame 0 is the slow one
+    head = commit(repo, {"shaders/slow.glsl": code}, "slow")
     before = checkout_state(repo)
-    done = compare(repo, tmp_path, "shaders/slow.glsl", "--baseline", "HEAD", "--frame-timeout", "0.2", "--size",
-                   "640x360")
+    done = compare(repo, tmp_path, "shaders/slow.glsl", "--baseline", "HEAD", "--frame-timeout", frame.limit,
+                   "--size", SLOW_SIZE_ARG)
     assert done.returncode == 3, done.stderr
-    assert f"{head[:12]}:shaders/slow.glsl (Image): frame 0 ran longer than 0.2 s" in done.stderr, done.stderr
+    assert f"{head[:12]}:shaders/slow.glsl (Image): frame 0 ran longer than {frame.limit} s" in done.stderr, \
+        done.stderr
     assert "the 1 temporary checkout removed" in done.stderr and "shadertoy-local-revisions" not in done.stderr
     assert checkout_state(repo) == before
     assert_cleaned(tmp_path)

@@ -7,64 +7,26 @@ llvmpipe seconds, and kept under llvmpipe's 65,535-iteration limit there).
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import av
 import pytest
 from PIL import Image
+from runaway import SLOW_SIZE, SLOW_SIZE_ARG
 
 from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
 from shadertoy_local.errors import ProjectError
-from shadertoy_local.gl.context import is_cpu_renderer
-from shadertoy_local.gl.pipeline import resolve_pipeline
-from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.gl.textures import read_image, read_volume
 from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
-from shadertoy_local.output.headless import as_project, render
-from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT, loop_warnings
+from shadertoy_local.output.headless import render
+from shadertoy_local.source.checks import loop_warnings
 from shadertoy_local.testing.windows import LiveProcess
-
-# Frames 0-2 are instant; from frame 3 on each frame runs ROWS rows of 250 dependent sin evaluations per pixel.
-# `slow` measures ROWS on this renderer for a frame of SLOW_SECONDS (CPU renderer) or GPU_SLOW_SECONDS, within
-# llvmpipe's loop limit (262 rows: about 3.5 s on two cores, the length these tests were written for). A GPU pass
-# cannot be cut short and holds the GPU for every process on it: with frames of up to 6 s, suite runs on an H200 and
-# an H100 failed in many unrelated tests and did not finish in 8 minutes (the cause was not isolated). The frame
-# limit each test sets is a quarter of the measured frame, at most 1 s.
-SLOW_FROM_FRAME_3 = """
-void mainImage(out vec4 c, in vec2 p) {
-    int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
-    float s = 0.0;
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < 250; j++) s += sin(s + float(i * j));
-    c = vec4(vec3(fract(s)), 1.0);
-}
-"""
-SLOW_SIZE = (192, 192)
-SLOW_SIZE_ARG = f"{SLOW_SIZE[0]}x{SLOW_SIZE[1]}"
-SLOW_SECONDS = 3.5
-GPU_SLOW_SECONDS = 1.0
-
-
-@dataclass(frozen=True)
-class Slow:
-    """SLOW_FROM_FRAME_3 for one pipeline here: its text, how long its frame 3 takes, and the limit to set."""
-
-    shader: str
-    seconds: float
-
-    @property
-    def limit(self) -> str:   # as --frame-timeout takes it and the messages print it
-        return f"{min(1.0, round(self.seconds / 4, 2)):g}"
-
 
 # Every frame differs (frame number in red and green), so a GIF keeps each one.
 COUNTER = """
@@ -72,47 +34,6 @@ void mainImage(out vec4 c, in vec2 p) {
     c = vec4(mod(float(iFrame), 256.0) / 255.0, floor(float(iFrame) / 256.0) / 255.0, p.x / iResolution.x, 1.0);
 }
 """
-
-
-def _measure_slow(ctx, pipeline: str) -> Slow:
-    """Slow for `pipeline` on this renderer: ROWS grown until a frame 3 is measurable, then scaled to the target."""
-    cpu = is_cpu_renderer(ctx.info["GL_RENDERER"])
-    cap = LLVMPIPE_LOOP_LIMIT // 250 if "llvmpipe" in ctx.info["GL_RENDERER"] else 2 ** 24 // 250
-    rows, seconds = 4, 0.0
-    while True:
-        renderer = ProjectRenderer(ctx, as_project(SLOW_FROM_FRAME_3.replace("ROWS", str(rows))), pipeline=pipeline)
-        try:
-            renderer.draw(FrameState(size=SLOW_SIZE, frame=2))   # built and run once: what is timed is the loop
-            ctx.finish()
-            times = []
-            for frame in (3, 4):   # the faster of two: a first slow frame may carry a driver's one-time work
-                began = time.monotonic()
-                renderer.draw(FrameState(size=SLOW_SIZE, frame=frame))
-                ctx.finish()
-                times.append(time.monotonic() - began)
-            seconds = min(times)
-        finally:
-            renderer.release()
-        if seconds >= 0.1 or rows >= cap:
-            break
-        rows = min(cap, rows * 16)
-    per_row = max(seconds, 1e-4) / rows
-    rows = min(cap, math.ceil((SLOW_SECONDS if cpu else GPU_SLOW_SECONDS) / per_row))
-    return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)
-
-
-@pytest.fixture(scope="module")
-def slow(session_ctx) -> Callable[..., Slow]:
-    """slow(pipeline="auto"): Slow for that pipeline here ("auto": the one the commands choose), measured once."""
-    found: dict[str, Slow] = {}
-
-    def make(pipeline: str = "auto") -> Slow:
-        chosen = resolve_pipeline(session_ctx, pipeline)
-        if chosen not in found:
-            found[chosen] = _measure_slow(session_ctx, chosen)
-        return found[chosen]
-
-    return make
 
 
 def start(*args: str, cwd: Path) -> subprocess.Popen:

@@ -270,6 +270,23 @@ def test_nvidia_logs_map_to_the_users_place(tmp_path, name):
     assert words in first.message and all(d.path is not None for d in diags), diags
 
 
+def test_nvidia_names_an_unknown_extension_one_line_late_and_it_maps_to_the_directive(tmp_path):
+    """NVIDIA's C0202 comes on the line after the `#extension` (its log above: 300002 for the directive at
+    300001), past the end of a file whose last line it is: it maps to the directive and its `#`."""
+    from shadertoy_local.source.diagnostics import map_diagnostics, parse_log
+
+    source = assembled_case(tmp_path, "extension")
+    diags = map_diagnostics(parse_log(nvidia_logs()["extension"]), source.line_map)
+    assert [(Path(d.path or "").name, d.line, d.column) for d in diags] == [("main.glsl", 1, 1)] * 2, diags
+    assert "extension FOO_bar not supported" in diags[1].message and "past the end" not in diags[1].message
+    write(tmp_path / "ext.glsl", "// extensions\n\n   #extension GL_FOO_bar : require\n")
+    source = assemble_image_pass(ShaderSource.from_file(write(tmp_path / "main.glsl", '#include "ext.glsl"\n' + MAIN)))
+    ext_line = source.line_map.first_line(str(tmp_path / "ext.glsl")) + 3   # the line after the directive
+    diags = map_diagnostics(parse_log(f"0({ext_line}) : error C0202: extension FOO_bar not supported\n"),
+                            source.line_map)
+    assert [(Path(d.path or "").name, d.line, d.column) for d in diags] == [("ext.glsl", 3, 4)], diags
+
+
 def test_nvidia_and_mesa_put_every_family_on_the_same_line(ctx, tmp_path):
     """The same shaders compiled here on Mesa: the first error lands on the same file and line as NVIDIA's log
     maps to, and on the same column where both drivers point at the same thing (a named token, a directive)."""

@@ -165,8 +165,9 @@ _UNTERMINATED_COMMENT = re.compile(r"unterminated comment|EOF inside comment|end
 _UNTERMINATED_CONDITIONAL = re.compile(r"unterminated #if|unmatched #if\b|end of file found in conditional|"
                                        r"missing #endif", re.IGNORECASE)
 _UNTERMINATED_CALL = re.compile(r"unexpected HASH_TOKEN|EOF in macro|unterminated macro invocation", re.IGNORECASE)
-# NVIDIA reports a directive's syntax error on the line after it when the error is at the directive's end.
-_NAMES_DIRECTIVE = re.compile(r"\bSyntax error in #(?P<name>\w+)")
+# NVIDIA reports a directive's syntax error, and an #extension it does not know, on the line after the directive
+# (the error is at the directive's end): past the end of the file where the directive is a file's last line.
+_NAMES_DIRECTIVE = re.compile(r"\bSyntax error in #(?P<name>\w+)|^C0202: (?P<extension>extension) \w+ not supported")
 
 
 def _place(r: RawDiagnostic, message: str, where: Location,
@@ -195,14 +196,15 @@ def _place(r: RawDiagnostic, message: str, where: Location,
             name = re.match(r"\w+", place.text[found[1] - 1:])
             return place, found[1], f"unterminated call of macro {name[0] if name else ''}: its ')' is missing " \
                                     f"({message})"
+    named = _NAMES_DIRECTIVE.search(message)
+    directive = (named["name"] or named["extension"]) if named else None
+    if directive and 1 < where.line <= len(lines) + 1 and not _is_directive(where.text, directive):
+        above = _line(line_map, where.path, where.line - 1)
+        if _is_directive(above.text, directive):
+            where = above
     if where.line > len(lines) and (end := log_places.end_of_file(lines)):
         # counted on past the file's end (the assembly's next #line swallowed or skipped): its last line of code
         return _line(line_map, where.path, end[0]), end[1], f"{message} (reported past the end of the file)"
-    named = _NAMES_DIRECTIVE.search(message)
-    if named and where.line > 1 and not _is_directive(where.text, named["name"]):
-        above = _line(line_map, where.path, where.line - 1)
-        if _is_directive(above.text, named["name"]):
-            where = above
     column = r.column
     if column is not None and r.collapsed_column:
         offset, column = source_column(line_map.logical_line(where), column, where.in_comment)
