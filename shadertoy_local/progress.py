@@ -77,9 +77,15 @@ class Bar:
             self.close()
 
     def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None
+        bar, self._bar = self._bar, None
+        if bar is None:
+            return
+        # tqdm clears only a bar whose last draw it recorded; it records one after writing it. An interrupt that
+        # lands in between (Ctrl-C sent on seeing the first line: a fast GPU draws frames while the line is
+        # written) would leave the bar on the line, with the error message after it.
+        if bar._time() >= bar.start_t + bar.delay and bar.last_print_t < bar.start_t + bar.delay:
+            bar.last_print_t = bar.start_t + bar.delay
+        bar.close()
 
     def __enter__(self) -> Bar:
         return self

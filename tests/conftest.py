@@ -34,19 +34,19 @@ def pipeline_measured(session_ctx) -> None:
 
 @pytest.fixture(scope="session")
 def slow(session_ctx):
-    """slow(pipeline="auto"): tests/runaway.py's Slow for that pipeline on this renderer ("auto": the one the
-    commands choose), measured once per test process."""
-    from runaway import Slow, measure_slow
+    """slow(pipeline="auto", gpu_seconds=GPU_SLOW_SECONDS): tests/runaway.py's Slow for that pipeline on this
+    renderer ("auto": the one the commands choose), measured once per test process."""
+    from runaway import GPU_SLOW_SECONDS, Slow, measure_slow
 
     from shadertoy_local.gl.pipeline import resolve_pipeline
 
-    found: dict[str, Slow] = {}
+    found: dict[tuple[str, float], Slow] = {}
 
-    def make(pipeline: str = "auto") -> Slow:
-        chosen = resolve_pipeline(session_ctx, pipeline)
-        if chosen not in found:
-            found[chosen] = measure_slow(session_ctx, chosen)
-        return found[chosen]
+    def make(pipeline: str = "auto", gpu_seconds: float = GPU_SLOW_SECONDS) -> Slow:
+        key = (resolve_pipeline(session_ctx, pipeline), gpu_seconds)
+        if key not in found:
+            found[key] = measure_slow(session_ctx, *key)
+        return found[key]
 
     return make
 

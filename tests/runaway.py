@@ -50,8 +50,9 @@ class Slow:
         return f"{min(1.0, round(self.seconds / 4, 2)):g}"
 
 
-def measure_slow(ctx, pipeline: str) -> Slow:
-    """Slow for `pipeline` on this renderer: ROWS grown until a frame 3 is measurable, then scaled to the target."""
+def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> Slow:
+    """Slow for `pipeline` on this renderer: ROWS grown until a frame 3 is measurable, then scaled to the target
+    (SLOW_SECONDS on a CPU renderer, `gpu_seconds` on a GPU)."""
     cpu = is_cpu_renderer(ctx.info["GL_RENDERER"])
     cap = LLVMPIPE_LOOP_LIMIT // 250 if "llvmpipe" in ctx.info["GL_RENDERER"] else 2 ** 24 // 250
     rows, seconds = 4, 0.0
@@ -73,5 +74,5 @@ def measure_slow(ctx, pipeline: str) -> Slow:
             break
         rows = min(cap, rows * 16)
     per_row = max(seconds, 1e-4) / rows
-    rows = min(cap, math.ceil((SLOW_SECONDS if cpu else GPU_SLOW_SECONDS) / per_row))
+    rows = min(cap, math.ceil((SLOW_SECONDS if cpu else gpu_seconds) / per_row))
     return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)

@@ -23,7 +23,7 @@ from runaway import SLOW_SIZE, SLOW_SIZE_ARG
 from shadertoy_local import FrameState, ShaderSource, assemble_image_pass
 from shadertoy_local.errors import ProjectError
 from shadertoy_local.gl.textures import read_image, read_volume
-from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT
+from shadertoy_local.gl.watchdog import EXIT_INTERRUPTED, EXIT_TIMEOUT, SIGNAL_GRACE_S
 from shadertoy_local.output.headless import render
 from shadertoy_local.source.checks import loop_warnings
 from shadertoy_local.testing.windows import LiveProcess
@@ -341,8 +341,10 @@ else:
 
 def test_iter_frames_takes_a_watchdog_and_answers_signals_without_one(tmp_path, slow):
     """With the caller's watchdog, a frame over its limit ends the script naming the pass; without one, Ctrl-C
-    during a long frame still ends it within two seconds (before, the loop ran the frame to its end unheard)."""
-    frame = slow()
+    during a long frame still ends it within two seconds (before, the loop ran the frame to its end unheard).
+    The frame outlasts the signal by more than SIGNAL_GRACE_S, the wait before the watchdog's thread acts (a GPU
+    that finishes sooner lets the loop raise KeyboardInterrupt instead, as it does between frames)."""
+    frame = slow(gpu_seconds=SIGNAL_GRACE_S + 1.0)   # the signal comes 0.5 s in
     (tmp_path / "slow.glsl").write_text(frame.shader)
     (tmp_path / "loop.py").write_text(ITER_FRAMES)
     run = subprocess.run([sys.executable, "loop.py", frame.limit], cwd=tmp_path, capture_output=True, text=True,

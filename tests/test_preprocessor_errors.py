@@ -65,6 +65,21 @@ AT_THE_END = {
 }
 
 
+# What one driver refuses and another takes: Mesa refuses both, NVIDIA takes `##` under 300 es (its log in
+# tests/logs/nvidia_preprocessor.txt, "paste") and a `GL_` macro name under 330. Where a driver takes it there is
+# no error to place: the test asks the driver, and skips saying so.
+DRIVERS_DIFFER = {("token pasting", "300es"), ("reserved macro name", "330")}
+
+
+def skip_where_the_driver_takes_it(ctx, source: ShaderSource, **kw) -> None:
+    try:
+        renderer = ImageRenderer(ctx, assemble_image_pass(source, **kw))
+    except ShaderCompileError:
+        return
+    renderer.release()
+    pytest.skip(f"{ctx.info['GL_RENDERER']} compiles this (Mesa refuses it): no error to place")
+
+
 def compile_errors(ctx, source: ShaderSource, **kw) -> tuple[list, str]:
     with pytest.raises(ShaderCompileError) as info:
         ImageRenderer(ctx, assemble_image_pass(source, **kw))
@@ -105,6 +120,8 @@ def version(request):
 def test_each_family_in_the_main_file(ctx, tmp_path, name, version):
     code, where = FAMILIES[name]
     main = write(tmp_path / "pp.glsl", code + MAIN)
+    if (name, version) in DRIVERS_DIFFER and not on_mesa(ctx):
+        skip_where_the_driver_takes_it(ctx, ShaderSource.from_file(main), glsl_version=version)
     errors, text = compile_errors(ctx, ShaderSource.from_file(main), glsl_version=version)
     expect_first(ctx, errors, str(main), where)
     # The printed form: clickable, the line as written, the caret under the column (tabs kept).
@@ -285,6 +302,27 @@ def test_nvidia_names_an_unknown_extension_one_line_late_and_it_maps_to_the_dire
     diags = map_diagnostics(parse_log(f"0({ext_line}) : error C0202: extension FOO_bar not supported\n"),
                             source.line_map)
     assert [(Path(d.path or "").name, d.line, d.column) for d in diags] == [("ext.glsl", 3, 4)], diags
+
+
+# NVIDIA's first error for these FAMILIES as its driver reported it (message, the reported line of pp.glsl), and
+# where it maps to: the same (line, column) as Mesa's.
+NVIDIA_REPORTS = {
+    "directive after a comment's end": ("C0104: Unknown pre-processor directive #foo", 2),
+    "unterminated #ifdef inside an #if": ("C7102: unmatched #if", 1),   # NVIDIA names the outer #if
+}
+
+
+@pytest.mark.parametrize("name", sorted(NVIDIA_REPORTS))
+def test_nvidia_reports_map_where_mesas_do(tmp_path, name):
+    from shadertoy_local.source.diagnostics import map_diagnostics, parse_log
+
+    code, (line, column, _) = FAMILIES[name]
+    main = write(tmp_path / "pp.glsl", code + MAIN)
+    source = assemble_image_pass(ShaderSource.from_file(main))
+    message, reported = NVIDIA_REPORTS[name]
+    log = f"0({source.line_map.first_line(str(main)) + reported - 1}) : error {message}\n"
+    diags = map_diagnostics(parse_log(log), source.line_map)
+    assert [(d.path, d.line, d.column) for d in diags] == [(str(main), line, column)], diags
 
 
 def test_nvidia_and_mesa_put_every_family_on_the_same_line(ctx, tmp_path):

@@ -155,6 +155,22 @@ def test_a_bar_of_named_steps_shows_the_current_one_after_the_delay():
     assert cleared.strip(" \r") == "" and cleared.endswith("\r"), repr(cleared)
 
 
+def test_an_interrupt_between_drawing_the_bar_and_recording_it_still_clears_the_line(monkeypatch):
+    """Ctrl-C sent on seeing the first line can land after tqdm wrote it and before it noted the draw (seen on
+    NVIDIA, where frames come every 0.3 ms): the line is cleared all the same."""
+    stream = _Terminal()
+    bar = Bar("frame", "history", stream)
+    bar.update(1, 10 ** 8)
+    drawn_at = bar._bar.start_t + SHOW_AFTER_S + 0.1
+    monkeypatch.setattr(bar._bar, "_time", lambda: drawn_at)
+    bar._bar.refresh()    # the line written; last_print_t is still the start, as when the interrupt comes here
+    drawn = stream.getvalue()
+    assert "history:" in drawn and bar._bar.last_print_t < drawn_at
+    bar.close()
+    cleared = stream.getvalue()[len(drawn):]
+    assert cleared.strip(" \r") == "" and cleared.endswith("\r") and len(cleared) > len("history:"), repr(cleared)
+
+
 def test_no_bar_where_stderr_is_not_a_terminal():
     stream = io.StringIO()
     bar = Bar("frame", "history", stream)

@@ -45,16 +45,18 @@ def guarded(renderer: ProjectRenderer, **kwargs) -> Watchdog:
     return dog
 
 
-@pytest.fixture(scope="module")
-def slow_pass(session_ctx) -> tuple[float, float]:
-    """(iTime, seconds): a time at which SLOW's pass takes 0.3-1 s at 64x64 on this renderer, measured."""
-    renderer = ProjectRenderer(session_ctx, as_project(slow_source(-1)), glsl_version="300es")
+def _measure_slow_pass(ctx, pipeline: str) -> tuple[float, float]:
+    renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es", pipeline=pipeline)
     try:
+        # One draw first: NVIDIA finishes a program's build at its first draw (about 0.3 s here), which is not
+        # the pass's own time and made a pass of 2000 iterations (a millisecond there) look slow.
+        renderer.draw(FrameState(size=(64, 64), time=1.0))
+        ctx.finish()
         n, seconds = 2000.0, 0.0
         for _ in range(4):
+            began = time.monotonic()   # before the draw: a CPU renderer runs a compute pass inside its dispatch
             renderer.draw(FrameState(size=(64, 64), time=n))
-            began = time.monotonic()
-            session_ctx.finish()
+            ctx.finish()
             seconds = time.monotonic() - began
             if seconds >= 0.3 or n >= 2.0 ** 24:
                 break
@@ -62,8 +64,23 @@ def slow_pass(session_ctx) -> tuple[float, float]:
     finally:
         renderer.release()
     if seconds < 0.3:
-        pytest.skip(f"a pass of {n:g} iterations takes {seconds:.3f} s here: too short to overrun measurably")
+        pytest.skip(f"a pass of {n:g} iterations takes {seconds:.3f} s here under the {pipeline} pipeline: too "
+                    "short to overrun measurably")
     return n, seconds
+
+
+@pytest.fixture(scope="module")
+def slow_pass(session_ctx):
+    """slow_pass(pipeline="fragment"): (iTime, seconds), a time at which SLOW's pass takes 0.3-1 s at 64x64 on this
+    renderer under that pipeline (a GPU runs compute 18-40x faster than fragment), measured once."""
+    found: dict[str, tuple[float, float]] = {}
+
+    def make(pipeline: str = "fragment") -> tuple[float, float]:
+        if pipeline not in found:
+            found[pipeline] = _measure_slow_pass(session_ctx, pipeline)
+        return found[pipeline]
+
+    return make
 
 
 def project_in(folder: Path, manifest: str, files: dict[str, str]) -> Project:
@@ -125,7 +142,7 @@ def test_fences_do_not_pile_up_over_many_frames(ctx):
 # ---- what overruns is named ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("pipeline", ["fragment", "compute"])
 def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass, pipeline):
-    n, seconds = slow_pass
+    n, seconds = slow_pass(pipeline)
     project = project_in(tmp_path, '[buffer.A]\nfile = "buffer.glsl"\n\n[image]\nfile = "image.glsl"\n',
                          {"buffer.glsl": slow_source(2), "image.glsl": CHEAP})
     renderer = ProjectRenderer(ctx, project, glsl_version="300es", pipeline=pipeline)
@@ -152,7 +169,7 @@ def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp
 
 
 def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass):
-    n, seconds = slow_pass
+    n, seconds = slow_pass()
     renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es")
     said: list[str] = []
     try:

@@ -183,8 +183,12 @@ def _place(r: RawDiagnostic, message: str, where: Location,
             if found := log_places.open_comment(line_map.file_lines(path)):
                 return _line(line_map, path, found[0]), found[1], message
     if _UNTERMINATED_CONDITIONAL.search(message):
+        # Where conditionals nest, Mesa names the innermost open one and NVIDIA the outermost: the innermost (the
+        # one the next #endif closes) of the reported file, so both read the same.
         if log_places.is_conditional(where.text):
-            return where, where.text.find("#") + 1, message
+            innermost = log_places.open_conditional(lines) or where.line
+            place = _line(line_map, where.path, innermost)
+            return place, place.text.find("#") + 1, message
         for path in [where.path, *reversed(others)]:
             if number := log_places.open_conditional(line_map.file_lines(path)):
                 place = _line(line_map, path, number)
@@ -243,6 +247,7 @@ _NAMED_TOKEN = (
     re.compile(r'\boverloaded function "(?P<token>[^"(]+)'),                          # NVIDIA C1115
     re.compile(r'\bdeclaration of "(?P<token>[^"]+)" conflicts'),                    # NVIDIA C1038
     re.compile(r"\barguments to macro (?P<token>\w+)"),                               # NVIDIA C0107, C0108
+    re.compile(r"\bUnknown pre-processor directive (?P<token>#\w+)"),                 # NVIDIA C0104: its `#`
     re.compile(r"^C7101: Macro (?P<token>\w+) redefined"),                             # NVIDIA
     re.compile(r"\bmacros prefixed with '(?P<prefix>\w+)' are reserved"),              # NVIDIA C0118
     re.compile(r"^'(?P<token>[^']+)' : (?:undeclared identifier|syntax error|no matching overloaded function|"
