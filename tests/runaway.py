@@ -20,9 +20,10 @@ from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT
 # `slow` measures ROWS on this renderer for a frame of SLOW_SECONDS (CPU renderer) or GPU_SLOW_SECONDS, within
 # llvmpipe's loop limit (262 rows: about 3.5 s on two cores, the length these tests were written for). A GPU pass
 # cannot be cut short and holds the GPU for every process on it: with frames of up to 6 s, suite runs on an H200 and
-# an H100 failed in many unrelated tests (zeros and NaNs read back) and did not finish in 8 minutes, and so did an
-# H200 run whose one test drew a fixed 2,000,000-iteration loop at 640x360 (minutes of GPU time; llvmpipe stops
-# such a loop at 65,535). The frame limit each test sets is a quarter of the measured frame, at most 1 s.
+# an H100 failed in many unrelated tests and did not finish in 8 minutes; an H200 run failed in 37 unrelated tests
+# (zeros and NaNs read back) while one test drew a fixed 2,000,000-iteration loop at 640x360 (minutes of GPU work;
+# llvmpipe stops such a loop at 65,535). The frame limit each test sets is a quarter of the measured frame, at most
+# 1 s.
 SLOW_FROM_FRAME_3 = """
 void mainImage(out vec4 c, in vec2 p) {
     int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
