@@ -6,8 +6,10 @@ which GPUs take, is chosen explicitly (wait_each_pass=False), since a CPU render
 from __future__ import annotations
 
 import io
+import math
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -22,6 +24,7 @@ from shadertoy_local.project.model import Project
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = (32, 18)
+MAX_SIDE = 1024   # the largest square a slow pass is grown to
 # A pass of int(iTime) dependent sin evaluations per pixel: its cost is chosen by the frame's time, so one program
 # serves every length (llvmpipe ends an invocation after 65,535 iterations: the lengths stay below that there).
 SLOW = """
@@ -45,37 +48,48 @@ def guarded(renderer: ProjectRenderer, **kwargs) -> Watchdog:
     return dog
 
 
-def _measure_slow_pass(ctx, pipeline: str) -> tuple[float, float]:
+class SlowPass(NamedTuple):
+    n: float                 # the frame's iTime: SLOW's iterations per pixel
+    seconds: float           # how long the pass takes at that time and size
+    size: tuple[int, int]
+
+
+def _measure_slow_pass(ctx, pipeline: str) -> SlowPass:
+    """The iterations (then, at 2^24, the size) grown until SLOW's pass takes 0.3 s or more."""
     renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es", pipeline=pipeline)
     try:
         # One draw first: NVIDIA finishes a program's build at its first draw (about 0.3 s here), which is not
         # the pass's own time and made a pass of 2000 iterations (a millisecond there) look slow.
         renderer.draw(FrameState(size=(64, 64), time=1.0))
         ctx.finish()
-        n, seconds = 2000.0, 0.0
-        for _ in range(4):
+        n, seconds, side = 2000.0, 0.0, 64
+        for _ in range(8):
             began = time.monotonic()   # before the draw: a CPU renderer runs a compute pass inside its dispatch
-            renderer.draw(FrameState(size=(64, 64), time=n))
+            renderer.draw(FrameState(size=(side, side), time=n))
             ctx.finish()
             seconds = time.monotonic() - began
-            if seconds >= 0.3 or n >= 2.0 ** 24:
+            if seconds >= 0.3 or side >= MAX_SIDE:
                 break
-            n = min(2.0 ** 24, n * min(0.5 / max(seconds, 1e-4), 64.0))  # float32 counts exactly up to 2^24
+            grow = min(0.5 / max(seconds, 1e-4), 64.0)
+            if n < 2.0 ** 24:
+                n = min(2.0 ** 24, n * grow)  # float32 counts exactly up to 2^24
+            else:   # a GPU's compute pass: more pixels
+                side = min(MAX_SIDE, side * max(2, math.ceil(math.sqrt(grow))))
     finally:
         renderer.release()
     if seconds < 0.3:
-        pytest.skip(f"a pass of {n:g} iterations takes {seconds:.3f} s here under the {pipeline} pipeline: too "
-                    "short to overrun measurably")
-    return n, seconds
+        pytest.skip(f"a pass of {n:g} iterations at {side}x{side} takes {seconds:.3f} s here under the {pipeline} "
+                    "pipeline: too short to overrun measurably")
+    return SlowPass(n, seconds, (side, side))
 
 
 @pytest.fixture(scope="module")
 def slow_pass(session_ctx):
-    """slow_pass(pipeline="fragment"): (iTime, seconds), a time at which SLOW's pass takes 0.3-1 s at 64x64 on this
+    """slow_pass(pipeline="fragment"): a SlowPass, the time and size at which SLOW's pass takes 0.3-1 s on this
     renderer under that pipeline (a GPU runs compute 18-40x faster than fragment), measured once."""
-    found: dict[str, tuple[float, float]] = {}
+    found: dict[str, SlowPass] = {}
 
-    def make(pipeline: str = "fragment") -> tuple[float, float]:
+    def make(pipeline: str = "fragment") -> SlowPass:
         if pipeline not in found:
             found[pipeline] = _measure_slow_pass(session_ctx, pipeline)
         return found[pipeline]
@@ -142,7 +156,7 @@ def test_fences_do_not_pile_up_over_many_frames(ctx):
 # ---- what overruns is named ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("pipeline", ["fragment", "compute"])
 def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass, pipeline):
-    n, seconds = slow_pass(pipeline)
+    n, seconds, size = slow_pass(pipeline)
     project = project_in(tmp_path, '[buffer.A]\nfile = "buffer.glsl"\n\n[image]\nfile = "image.glsl"\n',
                          {"buffer.glsl": slow_source(2), "image.glsl": CHEAP})
     renderer = ProjectRenderer(ctx, project, glsl_version="300es", pipeline=pipeline)
@@ -155,12 +169,12 @@ def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp
     try:
         # Frame 0 unguarded: NVIDIA finishes a compute program's build at its first dispatch (frame 0 overran a
         # 0.158 s limit there), which is not the pass's own time.
-        renderer.draw(FrameState(size=(64, 64), frame=0, time=n))
+        renderer.draw(FrameState(size=size, frame=0, time=n))
         ctx.finish()
         with guarded(renderer, frame_timeout=limit, wait_each_pass=None if inside else False) as dog:
             dog.on_timeout = said.append
             for k in range(1, 5):   # frame 2's Buffer A is slow; frames 3 and 4 are submitted behind it
-                renderer.draw(FrameState(size=(64, 64), frame=k, time=n))
+                renderer.draw(FrameState(size=size, frame=k, time=n))
             dog.wait()
     finally:
         renderer.release()
@@ -169,7 +183,7 @@ def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp
 
 
 def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass):
-    n, seconds = slow_pass()
+    n, seconds, size = slow_pass()
     renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es")
     said: list[str] = []
     try:
@@ -179,7 +193,7 @@ def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass)
             dog.on_timeout = said.append
             began = time.monotonic()
             for k in range(2 * MAX_FRAMES_IN_FLIGHT):   # every frame slow, as many in flight as allowed
-                renderer.draw(FrameState(size=(64, 64), frame=k, time=n))
+                renderer.draw(FrameState(size=size, frame=k, time=n))
             dog.wait()
             waited = time.monotonic() - began
     finally:
