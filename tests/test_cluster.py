@@ -411,7 +411,8 @@ def test_a_port_that_is_not_a_ray_head_is_one_line_in_bounded_time(tmp_path, not
     (tmp_path / "t.glsl").write_text(TIMING)
     before = {p.name for p in tmp_path.iterdir()}
     silent, ssh, web = not_ray_servers
-    for port, said in ((ssh, "it said 'SSH-2.0-OpenSSH_9.2p1'"), (web, "it said '<!DOCTYPE HTML>'"),
+    # The web server's page begins `<!DOCTYPE HTML>` (Python 3.11+) or `<!DOCTYPE HTML PUBLIC ...` (3.10).
+    for port, said in ((ssh, "it said 'SSH-2.0-OpenSSH_9.2p1'"), (web, "it said '<!DOCTYPE HTML"),
                        (silent, f"it said nothing within {HEAD_WAIT_S:g} s")):
         started = time.monotonic()
         proc = cli("record", "t.glsl", "-o", "x.mp4", "--frames", "20", "--cluster", f"127.0.0.1:{port}",

@@ -114,6 +114,8 @@ def test_a_hot_reload_of_a_heavier_shader_keeps_frames_coming_while_it_compiles(
     shader.write_text((ROOT / "examples" / "gallery.glsl").read_text())
     proc.wait_for(lambda e: e["event"] == "reloaded", since=mark, timeout=120)
     swapped = proc.mark()
+    said = [e["event"] for e in list(proc.events[mark:]) if e["event"] in ("compiling", "reloaded")]
+    assert said[:2] == ["compiling", "reloaded"], said   # the panel said "compiling" until the swap
     for _ in range(6):
         proc.frame_after(proc.mark(), timeout=30)
     frames = proc.since(mark, "frame")

@@ -12,6 +12,7 @@ runs on lavapipe, Mesa's CPU Vulkan driver (Debian: mesa-vulkan-drivers).
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import re
@@ -49,6 +50,11 @@ def _import_wgpu() -> Any:
         import wgpu
     except ImportError:
         raise ContextError(f"running the course's WGSL needs wgpu: {INSTALL_HINT}") from None
+    log = logging.getLogger("wgpu")
+    if log.level == logging.WARNING:   # wgpu's own setting, not the user's
+        # wgpu's native layer warns of every optional Vulkan extension it lacks (wgpu 0.31 on lavapipe: three
+        # lines at each start), which would stand before a one-line error; its errors still show.
+        log.setLevel(logging.ERROR)
     try:
         # Vulkan, Metal, D3D12 only: probing wgpu's GL backend makes an EGL context of its own current, which
         # breaks this process's OpenGL context (and wgpu aborts the process when one of ours is current).

@@ -283,6 +283,9 @@ class BackgroundBuilds:
         self.compiler = BackgroundCompiler(win.glfw, win.window, on_done=self._done)
         self._reload_key: str | None = None
         self._live_ahead: Any = None   # the live_signature of the live program compiled ahead
+        # What the window waits for (the panel says "compiling"): a saved file's programs, a scene edit's compile;
+        # not the live program compiled ahead, which nobody asked for yet.
+        self._reload_waiting = self._scene_waiting = False
         if not self.compiler.available:
             win.messages.say("note: no second OpenGL context for compiling in the background (the driver "
                              "refused one): a reload stops the window while it compiles")
@@ -296,8 +299,14 @@ class BackgroundBuilds:
         """Whether the scene's program (built in memory) can be built now without a stall."""
         return self._ready(project, reloader)[0]
 
+    @property
+    def waiting(self) -> bool:
+        """Whether the window waits for a compile here (the program on screen draws on meanwhile)."""
+        return self._reload_waiting or self._scene_waiting
+
     def reload_ready(self, reloader: ProgramReloader) -> bool:
         """Whether the reloader's next load() can run now: nothing new to build, or it was compiled here."""
+        self._reload_waiting = False
         try:
             project = load(reloader.path, reloader.options)
         except ShadertoyLocalError:
@@ -305,6 +314,7 @@ class BackgroundBuilds:
         if not reloader.would_build(project):
             return True
         ready, self._reload_key = self._ready(project, reloader)
+        self._reload_waiting = not ready
         return ready
 
     def update_scene(self, win: Any, req: Any) -> None:
@@ -313,6 +323,7 @@ class BackgroundBuilds:
         from shadertoy_local.project.loaders import project_from_scene
         from shadertoy_local.scene.glsl import live_signature
 
+        self._scene_waiting = False
         session = win.session
         camera_moving = session.camera is not None and session.camera.moving
         editing = camera_moving or (req is not None and req.editing)
@@ -333,6 +344,7 @@ class BackgroundBuilds:
             return
         project = project_from_scene(scene, win.path, live=wanted == "live")
         if not self.scene_ready(project, win.reloader):   # compiling in the background: what is on screen draws on
+            self._scene_waiting = True
             return
         result = win.reloader.show(project)
         if result.kind == "reloaded":

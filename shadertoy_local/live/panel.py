@@ -96,7 +96,7 @@ class PanelView:
     time: float
     frame: int
     paused: bool
-    compile_state: str                       # "ok", "error", "live" (values as uniforms), "no program"
+    compile_state: str                       # "ok", "error", "live" (values as uniforms), "compiling", "no program"
     diagnostics: list[Diagnostic] = field(default_factory=list)
     message: str = ""                        # the last action's outcome ("saved union.toml", an error line)
     recording: str | None = None             # the file being recorded
@@ -312,7 +312,7 @@ class Panel:
 
     def _diagnostics(self, view: PanelView, req: PanelRequests) -> None:
         imgui = self.imgui
-        colour = {"ok": (0.45, 0.9, 0.45, 1.0), "live": (0.45, 0.75, 1.0, 1.0)}.get(
+        colour = {"ok": (0.45, 0.9, 0.45, 1.0), "live": (0.45, 0.75, 1.0, 1.0), "compiling": (1.0, 0.8, 0.3, 1.0)}.get(
             view.compile_state, (1.0, 0.35, 0.3, 1.0))
         imgui.text_colored(colour, f"compile: {view.compile_state}")
         self._keep("compile_state")

@@ -403,6 +403,7 @@ class LiveWindow(WindowShell):
     # ---- the loop (the shell's hooks) -----------------------------------------------------------------------
     def _files_saved(self) -> None:
         if not self.background.reload_ready(self.reloader):   # compiling off this thread: the old program draws on
+            self.events.emit("compiling", file=str(self.path))
             return
         self._apply(self.reloader.load())
         self.watcher.set_files(self.reloader.dependencies)
@@ -502,6 +503,8 @@ class LiveWindow(WindowShell):
         renderer = self.reloader.renderer
         if renderer is None:
             state = "no program"
+        elif self.background.waiting:
+            state = "compiling"   # the program on screen draws on meanwhile
         elif self.reloader.failed:
             state = "error (showing the last good program)"
         elif self.session is not None and self.session.mode == "live":

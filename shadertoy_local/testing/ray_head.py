@@ -8,9 +8,11 @@ the caller sets it.
 
 from __future__ import annotations
 
+import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -26,16 +28,20 @@ def free_port() -> int:
 
 @contextmanager
 def ray_head(folder: Path, *, extra: Sequence[str] = (), timeout: float = 180.0) -> Iterator[str]:
-    """Start a Ray head (its files and log under `folder`), yield its address HOST:PORT once it runs, end it.
+    """Start a Ray head (its log under `folder`, its files in a short temporary folder removed at the end), yield
+    its address HOST:PORT once it runs, end it.
 
     `extra`: more `ray start` options (e.g. "--num-cpus=2"). RuntimeError with the head's log if it does not
     start within `timeout` seconds."""
     port = free_port()
     log = folder / "head.log"
+    # Ray's sockets live under its temp dir, and a Unix socket's path has at most 107 bytes: pytest-xdist's
+    # folders (.../pytest-N/popen-gwK/...) plus Ray's session path went over, so the dir is a short one of its own.
+    ray_dir = tempfile.mkdtemp(prefix="stl-ray-")
     with log.open("w") as out:
         head = subprocess.Popen([sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block",
                                  f"--port={port}", "--node-ip-address=127.0.0.1", "--include-dashboard=false",
-                                 "--disable-usage-stats", f"--temp-dir={folder / 'ray'}", *extra],
+                                 "--disable-usage-stats", f"--temp-dir={ray_dir}", *extra],
                                 stdout=out, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + timeout
@@ -50,3 +56,5 @@ def ray_head(folder: Path, *, extra: Sequence[str] = (), timeout: float = 180.0)
             head.wait(timeout=120)
         except subprocess.TimeoutExpired:
             head.kill()
+            head.wait()
+        shutil.rmtree(ray_dir, ignore_errors=True)
