@@ -156,8 +156,8 @@ def test_a_bar_of_named_steps_shows_the_current_one_after_the_delay():
 
 
 def test_an_interrupt_between_drawing_the_bar_and_recording_it_still_clears_the_line(monkeypatch):
-    """Ctrl-C sent on seeing the first line can land after tqdm wrote it and before it noted the draw (seen on
-    NVIDIA, where frames come every 0.3 ms): the line is cleared all the same."""
+    """Ctrl-C sent on seeing the first line can land after tqdm wrote it and before it noted the draw (the bar
+    was left on the line on NVIDIA, where frames come every 0.3 ms): the line is cleared all the same."""
     stream = _Terminal()
     bar = Bar("frame", "history", stream)
     bar.update(1, 10 ** 8)
