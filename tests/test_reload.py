@@ -157,3 +157,46 @@ def test_a_new_include_earlier_on_the_search_path_is_seen_at_once(ctx, tmp_path,
     finally:
         watcher.close()
         r.release()
+
+
+@pytest.mark.parametrize("mode", ["native", "polling"])
+def test_watcher_sees_the_file_a_link_points_to(tmp_path, mode):
+    """A scene linked into the project folder from elsewhere: saving or deleting the linked-to file happens in a
+    folder the link's own folder never hears of."""
+    (tmp_path / "project").mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    target = tmp_path / "elsewhere" / "scene.glsl"
+    target.write_text(GOOD.format("1.0"))
+    link = tmp_path / "project" / "scene.glsl"
+    link.symlink_to(target)
+    counter = Counter()
+    watcher = DependencyWatcher(counter, force_polling=mode == "polling")
+    watcher.set_files([link])
+    assert counter.wait()
+    time.sleep(0.15)
+    counter.event.clear()
+    try:
+        target.write_text(GOOD.format("0.5"))
+        assert counter.wait(), "a save of the linked-to file was missed"
+        target.unlink()
+        assert counter.wait(), "deleting the linked-to file was missed"
+    finally:
+        watcher.close()
+
+
+def test_reloader_says_when_a_links_target_is_gone(ctx, tmp_path):
+    target = tmp_path / "elsewhere.glsl"
+    target.write_text(GOOD.format("1.0"))
+    link = tmp_path / "scene.glsl"
+    link.symlink_to(target)
+    r = ProgramReloader(ctx, link, glsl_version="300es")
+    assert r.load().kind == "reloaded"
+    target.unlink()
+    result = r.load()
+    assert result.kind == "unreadable" and r.renderer is not None
+    assert result.message == (f"{link.absolute()}: the shader links to {target}, which was deleted or renamed away; "
+                              "keeping the last good program until it is back")
+    assert r.load().kind == "unchanged"   # said once
+    target.write_text(GOOD.format("0.5"))
+    assert r.load().kind == "reloaded"
+    r.release()

@@ -63,6 +63,16 @@ def _file_signature(paths: Sequence[Path]) -> str:
     return "\n".join(parts)
 
 
+def _vanished(path: Path) -> str | None:
+    """How a file of the project went away, in a user's words (None while it is there): deleted or renamed, or,
+    for a symbolic link, the file it points to."""
+    if not os.path.lexists(path):
+        return "was deleted or renamed away"
+    if not os.path.exists(path):
+        return f"links to {os.path.realpath(path)}, which was deleted or renamed away"
+    return None
+
+
 class ProgramReloader:
     """Holds the last good renderer of a project (any form load_project accepts) and reloads it on request."""
 
@@ -242,18 +252,17 @@ class ProgramReloader:
             if self._missing_reported:
                 return ReloadResult("unchanged")
             self._missing_reported = True
-            what = "was deleted or renamed away" if not os.path.lexists(target) else \
-                "is empty or cannot be read (a save in progress?)"
+            what = _vanished(target) or "is empty or cannot be read (a save in progress?)"
             message = f"{target}: the {self._kind} {what}"
         else:
-            lost = [(p, kind) for p, kind in self._known.items() if not os.path.lexists(p)]
+            lost = [(p, kind) for p, kind in self._known.items() if _vanished(p)]
             if not lost:
                 self._lost_failure = None
                 return None
             if self._lost_failure is not None:  # said already: the same failure is nothing new, another one is
                 return ReloadResult("unchanged") if failure == self._lost_failure else None
             self._lost_failure = failure
-            message = f"{lost[0][0]}: the {lost[0][1]} was deleted or renamed away"
+            message = f"{lost[0][0]}: the {lost[0][1]} {_vanished(lost[0][0])}"
         self._last_hash = None  # the file's return reloads, even with the content it had
         return ReloadResult("unreadable", message=f"{message}; keeping the last good program until it is back")
 

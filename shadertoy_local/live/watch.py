@@ -29,6 +29,15 @@ POLL_INTERVAL_S = 0.02
 READY_LOOK_MS = 50
 
 
+def _with_link_targets(path: Path) -> list[Path]:
+    """The path and, when it is a symbolic link, every path its chain of links passes through: a save or delete of
+    the file a link points to happens in the target's folder, which watching the link's folder never sees."""
+    chain = [path]
+    while chain[-1].is_symlink() and len(chain) <= 40:   # 40: Linux's own limit on links followed in one lookup
+        chain.append(Path(os.path.abspath(chain[-1].parent / os.readlink(chain[-1]))))
+    return chain
+
+
 def _existing_folder(path: Path) -> Path:
     """The path's folder, or its nearest existing ancestor when that folder does not exist yet."""
     folder = path.parent
@@ -63,8 +72,9 @@ class DependencyWatcher:
                 self.mode = "polling (mtime_ns, size, inode)"
 
     def set_files(self, paths: Iterable[Path]) -> None:
-        """Watch exactly these files from now on (called after every reload: includes may have changed)."""
-        files = frozenset(Path(os.path.abspath(p)) for p in paths)
+        """Watch exactly these files (and the files their links point to) from now on (called after every reload:
+        includes may have changed)."""
+        files = frozenset(f for p in paths for f in _with_link_targets(Path(os.path.abspath(p))))
         folders = frozenset(_existing_folder(p) for p in files)
         with self._lock:
             self._files = files
