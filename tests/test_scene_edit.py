@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ import pytest
 
 from shadertoy_local.errors import UsageError, UsageTypeError
 from shadertoy_local.scene import SceneError, parse_scene_text, scene_distance
+from shadertoy_local.scene.arg_rules import broken_rule
 from shadertoy_local.scene.catalog import primitives
 from shadertoy_local.scene.edit import Field, SceneDocument, fields, tidy_float
 from shadertoy_local.scene.model import Scene
@@ -163,6 +165,24 @@ def test_every_field_set_and_set_back(path: Path) -> None:
     assert checked >= 40
 
 
+def _other_rule_refuses(doc: SceneDocument, field: Field, value: Any) -> bool:
+    """Whether an argument value at its field's limit breaks another rule of the primitive (one between its
+    arguments, scene/arg_rules.py), which the loader then names."""
+    if field.path[:1] != ("objects",) or field.path[2:3] != ("args",):
+        return False
+    obj = doc.scene.objects[field.path[1]]
+    names = [name for _, name in obj.overload.params]
+    args = {n: a for n, a in zip(names, obj.args, strict=True)}
+    args[names[field.path[3]]] = tuple(value) if isinstance(value, (list, tuple)) else value
+    broken = broken_rule(obj.shape.name, args)
+    if broken is None:
+        return False
+    assert broken.limit is None, f"{field.path}: its own limit {broken.text} refuses {value}"
+    with pytest.raises(SceneError, match=re.escape(broken.text)):
+        doc.set(field.path, value)
+    return True
+
+
 def _limits_cases(field: Field, old: Any) -> list[tuple[float, bool]]:
     """(value, accepted) at and beyond the field's limits, applied to its first component."""
     cases: list[tuple[float, bool]] = []
@@ -193,6 +213,8 @@ def test_field_limits_are_the_loaders(source: str) -> None:
         for x, accepted in _limits_cases(field, old):
             value: Any = int(x) if field.kind == "int" else (x if field.kind == "float" else (x, *old[1:]))
             before = doc.text()
+            if accepted and _other_rule_refuses(doc, field, value):
+                continue   # e.g. sdRoundBox's b at 0 with r = 0.05: r <= min(b) refuses, and names that rule
             if accepted:
                 doc.set(field.path, value)
                 doc.set(field.path, old)

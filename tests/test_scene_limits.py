@@ -17,6 +17,7 @@ from typing import Any
 import pytest
 
 from shadertoy_local.scene import SceneError, parse_scene_text
+from shadertoy_local.scene.arg_rules import rules_for
 from shadertoy_local.scene.edit import fields
 from shadertoy_local.scene.glsl import live_values
 from shadertoy_local.scene.settings import (
@@ -78,6 +79,8 @@ def test_the_panel_fields_clamp_to_the_loaders_limits():
     limited = 0
     for f in found:
         limit = COLOR_LIMIT if f.kind == "color" else limit_of(f.path)
+        if f.path[2:3] == ("args",):   # a primitive's argument: its own lower bound (scene/arg_rules.py)
+            limit = next(r.limit for r in rules_for("sdSphere", ("s",)) if r.limit is not None)
         if limit is None:
             assert f.minimum is None and f.maximum is None, f
             continue

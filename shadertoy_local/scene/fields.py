@@ -3,9 +3,10 @@ settings table (scene/settings.py: kind, choices, limits, drag step, live or str
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
+from shadertoy_local.scene.arg_rules import rules_for
 from shadertoy_local.scene.locate import Path
 from shadertoy_local.scene.model import Scene, SceneObject
 from shadertoy_local.scene.settings import SECTIONS, Setting, setting, settings_of
@@ -105,8 +106,14 @@ def _object_fields(i: int, obj: SceneObject) -> list[Field]:
     for s in settings:
         keys = tuple(s.key.split("."))
         if s.kind == "args":
-            out += [field_of(s, ("objects", i, "args", j), group, name, glsl_type)
-                    for j, (glsl_type, name) in enumerate(obj.overload.params)]
+            names = [name for _, name in obj.overload.params]
+            own = {r.names[0]: r.limit for r in rules_for(obj.shape.name, names) if r.limit is not None}
+            for j, (glsl_type, name) in enumerate(obj.overload.params):
+                field = field_of(s, ("objects", i, "args", j), group, name, glsl_type)
+                limit = own.get(name)
+                if limit is not None:   # the argument's own lower bound (a radius >= 0): drags stop there
+                    field = replace(field, minimum=limit.minimum, above_minimum=limit.open)
+                out.append(field)
         elif keys[0] == "animate_rotation" and obj.quaternion is not None:
             continue   # the loader animates only Euler rotations
         elif s.key not in replaced and _listed(s, obj):

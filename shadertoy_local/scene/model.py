@@ -21,6 +21,7 @@ from typing import Any, NoReturn
 
 from shadertoy_local import validate
 from shadertoy_local.errors import ProjectError
+from shadertoy_local.scene.arg_rules import broken_rule
 from shadertoy_local.scene.catalog import Overload, Primitive, library_options, match_overload, primitives
 from shadertoy_local.scene.locate import Locator, Path, json_locator, toml_locator
 from shadertoy_local.scene.settings import COLOR_LIMIT, Limit, Setting, Vec3, default, limit_of, setting
@@ -560,6 +561,13 @@ def _object(t: _Table) -> SceneObject:
         forms = " or ".join(ov.describe(prim.name) for ov in prim.overloads)
         t.ctx.fail((*t.path, "args"), f"{prim.name} takes {forms}; give args = [...] with those values in "
                    f"order (numbers for float, lists for vec2/vec3), got {_short(args)}")
+    named = {name: tuple(a) if isinstance(a, list) else a for (_, name), a in zip(overload.params, args, strict=True)}
+    broken = broken_rule(prim.name, named)
+    if broken is not None:
+        index = [name for _, name in overload.params].index(broken.names[0])
+        values = ", ".join(f"{n} = {_short(list(named[n]) if isinstance(named[n], tuple) else named[n])}"
+                           for n in broken.names)
+        t.ctx.fail((*t.path, "args", index), f"{overload.describe(prim.name)} needs {broken.text}, got {values}")
     quaternion = t.read(setting("objects", "quaternion"))
     if quaternion is not None and t.has("rotation"):
         t.ctx.fail((*t.path, "quaternion"), "give rotation (Euler degrees) or quaternion, not both")
