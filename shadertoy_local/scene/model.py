@@ -561,13 +561,13 @@ def _object(t: _Table) -> SceneObject:
         forms = " or ".join(ov.describe(prim.name) for ov in prim.overloads)
         t.ctx.fail((*t.path, "args"), f"{prim.name} takes {forms}; give args = [...] with those values in "
                    f"order (numbers for float, lists for vec2/vec3), got {_short(args)}")
-    named = {name: tuple(a) if isinstance(a, list) else a for (_, name), a in zip(overload.params, args, strict=True)}
+    names = [name for _, name in overload.params]
+    named = {n: tuple(a) if isinstance(a, list) else a for n, a in zip(names, args, strict=True)}
     broken = broken_rule(prim.name, named)
     if broken is not None:
-        index = [name for _, name in overload.params].index(broken.names[0])
-        values = ", ".join(f"{n} = {_short(list(named[n]) if isinstance(named[n], tuple) else named[n])}"
-                           for n in broken.names)
-        t.ctx.fail((*t.path, "args", index), f"{overload.describe(prim.name)} needs {broken.text}, got {values}")
+        values = ", ".join(f"{n} = {_short(args[names.index(n)])}" for n in broken.names)
+        t.ctx.fail((*t.path, "args", names.index(broken.names[0])),
+                   f"{overload.describe(prim.name)} needs {broken.text}, got {values}")
     quaternion = t.read(setting("objects", "quaternion"))
     if quaternion is not None and t.has("rotation"):
         t.ctx.fail((*t.path, "quaternion"), "give rotation (Euler degrees) or quaternion, not both")
