@@ -19,6 +19,8 @@ reload. Each says True once the project's programs were compiled in the backgrou
 (the latest request replaces one not yet started; the worker assembles them too) and says False: the window keeps
 drawing what it has and asks again (a scene each frame; a reload when the worker wakes it, as the file watcher
 does). A scene's live program is compiled ahead while nothing is edited (the `prepared` event says when).
+A reload is asked for once per save, so its request is kept: a scene's request never replaces it (the scene asks
+again at a later frame), or the saved file would wait for a wake-up that never comes.
 """
 
 from __future__ import annotations
@@ -198,24 +200,28 @@ class BackgroundCompiler:
         self.available = self._hidden is not None
         self.on_done = on_done
         self._lock = threading.Condition()
-        self._pending: tuple[str, Callable[[], Sequence[WarmProgram]]] | None = None
+        self._pending: tuple[str, Callable[[], Sequence[WarmProgram]], bool] | None = None   # (key, programs, keep)
         self._running: str | None = None
         self._done: set[str] = set()
         self._closing = False
         self._thread: threading.Thread | None = None
         self.last_ms = 0.0   # how long the last request took here
 
-    def ready(self, key: str, programs: Callable[[], Sequence[WarmProgram]]) -> bool:
+    def ready(self, key: str, programs: Callable[[], Sequence[WarmProgram]], *, keep: bool = False) -> bool:
         """Whether the request `key` was compiled here; queues it when it was not (`programs` is called on the
-        worker: assembling a big shader takes 0.1 s of Python, which the window's thread is spared). Without a
-        hidden context (glfw refused one) everything is ready: the window compiles as before."""
+        worker: assembling a big shader takes 0.1 s of Python, which the window's thread is spared), in place of
+        the request not yet started, unless that one was queued with `keep` and this one is not (it is then not
+        queued: ask again later). Without a hidden context (glfw refused one) everything is ready: the window
+        compiles as before."""
         if not self.available:
             return True
         with self._lock:
             if key in self._done:
                 return True
-            if key != self._running and (self._pending is None or self._pending[0] != key):
-                self._pending = (key, programs)
+            pending = self._pending
+            replaceable = pending is None or keep or not pending[2]
+            if key != self._running and (pending is None or pending[0] != key) and replaceable:
+                self._pending = (key, programs, keep)
                 self._lock.notify()
             if self._thread is None:
                 self._thread = threading.Thread(target=self._work, name="shadertoy-local compiler", daemon=True)
@@ -234,7 +240,7 @@ class BackgroundCompiler:
                 if self._closing:
                     break
                 assert self._pending is not None
-                (key, programs), self._pending = self._pending, None
+                (key, programs, _), self._pending = self._pending, None
                 self._running = key
             started = time.perf_counter()
             try:
@@ -290,14 +296,14 @@ class BackgroundBuilds:
             win.messages.say("note: no second OpenGL context for compiling in the background (the driver "
                              "refused one): a reload stops the window while it compiles")
 
-    def _ready(self, project: Project, reloader: ProgramReloader) -> tuple[bool, str]:
-        key = reloader.content_key(project)
+    def _ready(self, key: str, project: Project, *, keep: bool = False) -> bool:
         options, derivatives = self.options, self.derivatives
-        return self.compiler.ready(key, lambda: project_programs(project, options, derivatives=derivatives)), key
+        return self.compiler.ready(key, lambda: project_programs(project, options, derivatives=derivatives),
+                                   keep=keep)
 
     def scene_ready(self, project: Project, reloader: ProgramReloader) -> bool:
         """Whether the scene's program (built in memory) can be built now without a stall."""
-        return self._ready(project, reloader)[0]
+        return self._ready(reloader.content_key(project), project)
 
     @property
     def waiting(self) -> bool:
@@ -313,7 +319,9 @@ class BackgroundBuilds:
             return True   # the load reports it
         if not reloader.would_build(project):
             return True
-        ready, self._reload_key = self._ready(project, reloader)
+        # The key is set before the request is queued: the worker may finish it before ready() returns.
+        self._reload_key = reloader.content_key(project)
+        ready = self._ready(self._reload_key, project, keep=True)
         self._reload_waiting = not ready
         return ready
 
