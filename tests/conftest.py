@@ -33,9 +33,9 @@ def pipeline_measured(session_ctx) -> None:
 
 
 @pytest.fixture(scope="session")
-def slow(session_ctx):
-    """slow(pipeline="auto", gpu_seconds=GPU_SLOW_SECONDS): tests/runaway.py's Slow for that pipeline on this
-    renderer ("auto": the one the commands choose), measured once per test process."""
+def slow_frames(session_ctx):
+    """make(pipeline, gpu_seconds): tests/runaway.py's Slow for that pipeline on this renderer ("auto": the one
+    the commands choose), measured once per test process (use `slow`, which takes the GPU turn first)."""
     from runaway import GPU_SLOW_SECONDS, Slow, measure_slow
 
     from shadertoy_local.gl.pipeline import resolve_pipeline
@@ -49,6 +49,17 @@ def slow(session_ctx):
         return found[key]
 
     return make
+
+
+@pytest.fixture
+def slow(slow_frames, tmp_path_factory):
+    """slow(pipeline="auto", gpu_seconds=GPU_SLOW_SECONDS), as slow_frames, for a test that holds the runaway
+    turn for its whole run (tests/runaway.py's runaway_turn): its measurement and its frames never share the GPU
+    with another test's runaway frames."""
+    from runaway import runaway_turn
+
+    with runaway_turn(tmp_path_factory):
+        yield slow_frames
 
 
 @pytest.fixture

@@ -2,12 +2,14 @@
 loop count (a GPU runs in milliseconds what takes llvmpipe seconds, and a fixed count long enough for a GPU would
 hold it for minutes, for every process on it, after the watchdog has ended the test's process).
 
-The `slow` fixture (conftest.py) measures it once per test process."""
+The `slow` fixture (conftest.py) measures it once per test process, and holds runaway_turn for the test."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from shadertoy_local import FrameState
@@ -22,8 +24,12 @@ from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT
 # cannot be cut short and holds the GPU for every process on it: with frames of up to 6 s, suite runs on an H200 and
 # an H100 failed in many unrelated tests and did not finish in 8 minutes; an H200 run failed in 37 unrelated tests
 # (zeros and NaNs read back) while one test drew a fixed 2,000,000-iteration loop at 640x360 (minutes of GPU work;
-# llvmpipe stops such a loop at 65,535). The frame limit each test sets is a quarter of the measured frame, at most
-# 1 s.
+# llvmpipe stops such a loop at 65,535).
+# On an H100 (14 test workers, 2026-12-25) frames measured at 1 s (and 2 s) ran 4-6 times faster in the tests' own
+# processes a few seconds later, under their limit of a quarter, and three runaway tests failed. The likely cause
+# (not shown by a run yet): the measurements were made while other workers' runaway frames shared the GPU, since
+# several test processes measure at once when a run starts. So the tests that draw runaway frames take turns
+# (runaway_turn), the measurement keeps the fastest of four frames, and the limit is LIMIT_FRACTION of it.
 SLOW_FROM_FRAME_3 = """
 void mainImage(out vec4 c, in vec2 p) {
     int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
@@ -37,6 +43,7 @@ SLOW_SIZE = (192, 192)
 SLOW_SIZE_ARG = f"{SLOW_SIZE[0]}x{SLOW_SIZE[1]}"
 SLOW_SECONDS = 3.5
 GPU_SLOW_SECONDS = 1.0
+LIMIT_FRACTION = 1 / 8   # the frame limit a test sets, as a share of the measured frame (at most 1 s)
 
 
 @dataclass(frozen=True)
@@ -48,7 +55,7 @@ class Slow:
 
     @property
     def limit(self) -> str:   # as --frame-timeout takes it and the messages print it
-        return f"{min(1.0, round(self.seconds / 4, 2)):g}"
+        return f"{min(1.0, round(self.seconds * LIMIT_FRACTION, 2)):g}"
 
 
 def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> Slow:
@@ -63,7 +70,7 @@ def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> S
             renderer.draw(FrameState(size=SLOW_SIZE, frame=2))   # built and run once: what is timed is the loop
             ctx.finish()
             times = []
-            for frame in (3, 4):   # the faster of two: a first slow frame may carry a driver's one-time work
+            for frame in (3, 4, 5, 6):   # the fastest: a slow frame may carry one-time work, or share the GPU
                 began = time.monotonic()
                 renderer.draw(FrameState(size=SLOW_SIZE, frame=frame))
                 ctx.finish()
@@ -77,3 +84,22 @@ def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> S
     per_row = max(seconds, 1e-4) / rows
     rows = min(cap, math.ceil((SLOW_SECONDS if cpu else gpu_seconds) / per_row))
     return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)
+
+
+@contextlib.contextmanager
+def runaway_turn(tmp_path_factory) -> Iterator[None]:
+    """Hold the runaway turn: an exclusive lock on a file that every worker of this test run shares (the parent
+    of pytest-xdist's per-worker temporary folders), so that tests drawing runaway frames run one at a time. No
+    lock where fcntl is missing (Windows): there the tests run as before."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    path = tmp_path_factory.getbasetemp().parent / "shadertoy-local-runaway.lock"
+    with open(path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

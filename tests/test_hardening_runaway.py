@@ -179,6 +179,42 @@ def test_a_second_ctrl_c_during_the_save_aborts_and_says_the_frames_are_lost(tmp
     assert not (tmp_path / "g.gif").exists()
 
 
+ONE_SIGNAL_THEN_A_SAVE = """
+import signal, sys, time
+from shadertoy_local.gl.watchdog import Keeper, Watchdog
+second = sys.argv[1] == "2"
+with Watchdog("test") as dog:
+    def save():
+        time.sleep(0.4)   # the watchdog's thread reads the first signal's wakeup byte meanwhile
+        if second:
+            signal.raise_signal(signal.SIGINT)   # a Ctrl-C during the save
+            time.sleep(0.4)
+        return "x.gif holds the 3 frames recorded so far"
+    keep = dog.keep(Keeper(save=save, saving=lambda: "saving 3 frames to x.gif", lost=lambda: "x.gif is lost"))
+    dog.on_stop = lambda signum: print(keep(), flush=True)
+    signal.raise_signal(signal.SIGINT)   # between two frames: the main thread answers it and starts the save
+print("done")
+"""
+
+
+@pytest.mark.parametrize("signals", [1, 2])
+def test_the_signal_that_starts_a_save_is_not_also_a_signal_during_it(tmp_path, signals):
+    """Each signal reaches the main thread's handler and the watchdog's thread (a byte on its wakeup socket). One
+    Ctrl-C between two frames starts the save on the main thread; the thread, reading its byte after that, must
+    not take it for a second Ctrl-C during the save (seen on NVIDIA, where frames are short: a stray "please
+    wait" line, and a real second Ctrl-C would then have aborted the save)."""
+    proc = subprocess.run([sys.executable, "-c", ONE_SIGNAL_THEN_A_SAVE, str(signals)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.split("\n")[:2] == ["x.gif holds the 3 frames recorded so far",
+                                                                     "done"], proc
+    said = [line for line in proc.stderr.splitlines() if line.strip()]
+    if signals == 1:
+        assert said == [], said
+    else:
+        assert said == ["test: saving 3 frames to x.gif, please wait (Ctrl-C again within 3 s to abort: the file "
+                        "will be lost)"], said
+
+
 # ---- llvmpipe's loop limit --------------------------------------------------------------------------------------
 def count_iterations(ctx, loop: str) -> int:
     code = ("void mainImage(out vec4 c, in vec2 p) { int n = 0; " + loop + " c = vec4(float(n & 255), "

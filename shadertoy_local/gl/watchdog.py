@@ -168,6 +168,12 @@ class Watchdog:
         self._stop_asked: tuple[int, float] | None = None   # (signal, when) while the main thread has not answered
         self._answered = False                              # the main thread is stopping by itself
         self._save_started: float | None = None             # the main thread is saving (or the thread is)
+        # Each signal reaches both threads: the main thread's handler and a byte on the wakeup socket. Counting
+        # both tells the thread which bytes are signals the main thread had seen when the save began (the one
+        # that started it among them), so that one Ctrl-C between two frames is not also read as a second one.
+        self._main_signals = 0
+        self._thread_signals = 0
+        self._signals_before_save = 0
         self._abort_until = 0.0
         self._exiting = False
         self._saved: threading.Event = threading.Event()
@@ -365,6 +371,7 @@ class Watchdog:
 
     # ---- the main thread's signal handler -----------------------------------------------------------------------
     def _handler(self, signum: int, frame: Any) -> None:
+        self._main_signals += 1
         if self._save_started is not None:
             return  # the watchdog thread answers signals during a save
         if self._waiting:
@@ -381,6 +388,7 @@ class Watchdog:
             first = self._save_owner is None
             if first:
                 self._save_owner = threading.get_ident()
+                self._signals_before_save = self._main_signals
                 self._save_started = time.monotonic()
                 self._answered = True
                 self._stop_asked = None
@@ -428,7 +436,10 @@ class Watchdog:
 
     def _on_signal(self, signum: int) -> None:
         now = time.monotonic()
+        self._thread_signals += 1
         if self._save_started is not None and not self._saved.is_set():
+            if self._thread_signals <= self._signals_before_save:
+                return   # a signal the main thread answered before the save began: not one during it
             keeper = self._keeper
             assert keeper is not None
             if now < self._abort_until:

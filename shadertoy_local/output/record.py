@@ -262,6 +262,11 @@ class _Encoder(threading.Thread):
         self.writer, self.source = writer, source
         self.jobs: queue.Queue[int | None] = queue.Queue()
         self.error: BaseException | None = None
+        self.queued = 0   # frames handed over: what the file will hold once the queue is written
+
+    def put(self, index: int) -> None:
+        self.queued += 1
+        self.jobs.put(index)
 
     def run(self) -> None:
         while (index := self.jobs.get()) is not None:
@@ -331,8 +336,9 @@ def _record_frames(source: FrameSource, writer: FrameWriter, output: str, option
         return f"{shown} holds the {writer.frames} frames recorded so far"
 
     # Pillow writes GIF, WebP and APNG files whole at close(): saying how many frames it writes helps the wait.
-    save = dog.keep(Keeper(save=finish, saving=lambda: f"saving {writer.frames} frames to {shown}",
-                           lost=lambda: f"{shown} was not written: the {writer.frames} frames recorded are lost",
+    # The frames handed to the encoder, not those it has written yet: the save writes the rest of its queue.
+    save = dog.keep(Keeper(save=finish, saving=lambda: f"saving {encoder.queued} frames to {shown}",
+                           lost=lambda: f"{shown} was not written: the {encoder.queued} frames recorded are lost",
                            kept=lambda: writer.frames))
     started = time.perf_counter()
     total = len(options.recorded)
@@ -341,7 +347,7 @@ def _record_frames(source: FrameSource, writer: FrameWriter, output: str, option
         for done, index in enumerate(source.frames(stopping.is_set), start=1):
             if encoder.error is not None:
                 break
-            encoder.jobs.put(index)
+            encoder.put(index)
             if progress is not None:
                 progress(done, total, time.perf_counter() - started)
     finally:
