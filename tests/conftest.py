@@ -52,14 +52,28 @@ def slow_frames(session_ctx):
 
 
 @pytest.fixture
-def slow(slow_frames, tmp_path_factory):
-    """slow(pipeline="auto", gpu_seconds=GPU_SLOW_SECONDS), as slow_frames, for a test that holds the runaway
-    turn for its whole run (tests/runaway.py's runaway_turn): its measurement and its frames never share the GPU
-    with another test's runaway frames."""
-    from runaway import runaway_turn
+def gpu_turn(tmp_path_factory) -> Iterator[None]:
+    """Held for the whole test: tests that keep the GPU busy for seconds (runaway frames, a long timed block) run
+    one at a time, so that none measures its frames while another's share the GPU. An exclusive lock on a file
+    that every worker of the run shares (the parent of pytest-xdist's per-worker temporary folders); no lock where
+    fcntl is missing (Windows)."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    with open(tmp_path_factory.getbasetemp().parent / "shadertoy-local-gpu-turn.lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
 
-    with runaway_turn(tmp_path_factory):
-        yield slow_frames
+
+@pytest.fixture
+def slow(slow_frames, gpu_turn):
+    """slow(pipeline="auto", gpu_seconds=GPU_SLOW_SECONDS), as slow_frames, with the GPU turn held for the test."""
+    return slow_frames
 
 
 @pytest.fixture

@@ -2,14 +2,13 @@
 loop count (a GPU runs in milliseconds what takes llvmpipe seconds, and a fixed count long enough for a GPU would
 hold it for minutes, for every process on it, after the watchdog has ended the test's process).
 
-The `slow` fixture (conftest.py) measures it once per test process, and holds runaway_turn for the test."""
+The `slow` fixture (conftest.py) measures it once per test process, and holds the GPU turn (`gpu_turn`)
+for the test."""
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 from shadertoy_local import FrameState
@@ -29,7 +28,7 @@ from shadertoy_local.source.checks import LLVMPIPE_LOOP_LIMIT
 # processes a few seconds later, under their limit of a quarter, and three runaway tests failed. The likely cause
 # (not shown by a run yet): the measurements were made while other workers' runaway frames shared the GPU, since
 # several test processes measure at once when a run starts. So the tests that draw runaway frames take turns
-# (runaway_turn), the measurement keeps the fastest of four frames, and the limit is LIMIT_FRACTION of it.
+# (conftest.py's gpu_turn), the measurement keeps the fastest of four frames, and the limit is LIMIT_FRACTION of it.
 SLOW_FROM_FRAME_3 = """
 void mainImage(out vec4 c, in vec2 p) {
     int n = iFrame < 3 ? 1 : ROWS + int(iTime * 0.0);
@@ -85,21 +84,3 @@ def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> S
     rows = min(cap, math.ceil((SLOW_SECONDS if cpu else gpu_seconds) / per_row))
     return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)
 
-
-@contextlib.contextmanager
-def runaway_turn(tmp_path_factory) -> Iterator[None]:
-    """Hold the runaway turn: an exclusive lock on a file that every worker of this test run shares (the parent
-    of pytest-xdist's per-worker temporary folders), so that tests drawing runaway frames run one at a time. No
-    lock where fcntl is missing (Windows): there the tests run as before."""
-    try:
-        import fcntl
-    except ImportError:
-        yield
-        return
-    path = tmp_path_factory.getbasetemp().parent / "shadertoy-local-runaway.lock"
-    with open(path, "a") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)

@@ -44,7 +44,7 @@ def test_the_ring_gives_the_time_of_the_frame_two_back(session_ctx):
     assert ring.count == 6
 
 
-def test_a_timed_block_over_four_point_three_seconds_reads_whole(session_ctx):
+def test_a_timed_block_over_four_point_three_seconds_reads_whole(session_ctx, gpu_turn):
     """Many short frames in one timed block (no single long frame, which would hold the GPU for every process on
     it), adding up to TARGET_MS of GPU work by this GPU's own measure of ten frames (the margin over 4.3 s
     covers clocks that rise later in the block)."""

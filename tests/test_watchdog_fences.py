@@ -155,7 +155,7 @@ def test_fences_do_not_pile_up_over_many_frames(ctx):
 
 # ---- what overruns is named ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("pipeline", ["fragment", "compute"])
-def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass, pipeline):
+def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp_path, slow_pass, pipeline, gpu_turn):
     n, seconds, size = slow_pass(pipeline)
     project = project_in(tmp_path, '[buffer.A]\nfile = "buffer.glsl"\n\n[image]\nfile = "image.glsl"\n',
                          {"buffer.glsl": slow_source(2), "image.glsl": CHEAP})
@@ -182,7 +182,7 @@ def test_a_pass_that_overruns_is_named_while_later_frames_are_in_flight(ctx, tmp
     assert said[0].endswith(f"buffer.glsl (Buffer A): frame 2 ran longer than {limit:g} s"), said
 
 
-def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass):
+def test_each_pass_has_its_own_deadline_from_the_fence_before_it(ctx, slow_pass, gpu_turn):
     n, seconds, size = slow_pass()
     renderer = ProjectRenderer(ctx, as_project(slow_source(-1)), glsl_version="300es")
     said: list[str] = []
