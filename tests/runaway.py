@@ -83,4 +83,3 @@ def measure_slow(ctx, pipeline: str, gpu_seconds: float = GPU_SLOW_SECONDS) -> S
     per_row = max(seconds, 1e-4) / rows
     rows = min(cap, math.ceil((SLOW_SECONDS if cpu else gpu_seconds) / per_row))
     return Slow(SLOW_FROM_FRAME_3.replace("ROWS", str(rows)), rows * per_row)
-
