@@ -20,23 +20,24 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                      help="append each failing test's report to FILE as it happens (scripts/pytest_failure_log.py)")
 
 
-def pytest_runtest_logreport(report: pytest.TestReport) -> None:
-    path = _path
-    if path is None or not report.failed:
-        return
-    with open(path, "a", encoding="utf-8") as out:
-        out.write(f"===== {time.strftime('%H:%M:%S')} {report.nodeid} ({report.when}) =====\n")
-        out.write(f"{report.longreprtext}\n")
-        for name, text in report.sections:
-            out.write(f"----- {name} -----\n{text}\n")
-        out.flush()
-
-
-_path: str | None = None
-
-
 def pytest_configure(config: pytest.Config) -> None:
-    global _path
-    if hasattr(config, "workerinput"):   # an xdist worker: the controller writes what the workers report
-        return
-    _path = config.getoption("--failure-log")
+    path = config.getoption("--failure-log")
+    if path and not hasattr(config, "workerinput"):   # an xdist worker: the controller writes what it reports
+        config.pluginmanager.register(FailureLog(path), "shadertoy-local-failure-log")
+
+
+class FailureLog:
+    """Appends each failed report to its file."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
+        if not report.failed:
+            return
+        with open(self.path, "a", encoding="utf-8") as out:
+            out.write(f"===== {time.strftime('%H:%M:%S')} {report.nodeid} ({report.when}) =====\n")
+            out.write(f"{report.longreprtext}\n")
+            for name, text in report.sections:
+                out.write(f"----- {name} -----\n{text}\n")
+            out.flush()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -24,7 +25,8 @@ def test_a_failure_is_written_with_its_report(pytester, monkeypatch, workers):
     args = ["-p", "pytest_failure_log", "--failure-log", str(log)]
     if workers:
         args += ["-p", "xdist", "-n", workers]
-        monkeypatch.setenv("PYTHONPATH", str(SCRIPTS))   # the workers import the plugin too
+        # the workers import the plugin too
+        monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(SCRIPTS), os.environ.get("PYTHONPATH")])))
         result = pytester.runpytest_subprocess(*args)
     else:
         result = pytester.runpytest(*args)
