@@ -54,15 +54,16 @@ def slow_frames(session_ctx):
 @pytest.fixture
 def gpu_turn(tmp_path_factory) -> Iterator[None]:
     """Held for the whole test: tests that keep the GPU busy for seconds (runaway frames, a long timed block) run
-    one at a time, so that none measures its frames while another's share the GPU. An exclusive lock on a file
-    that every worker of the run shares (the parent of pytest-xdist's per-worker temporary folders); no lock where
-    fcntl is missing (Windows)."""
+    one at a time, so that none measures its frames while another's share the GPU. An exclusive lock on a file in
+    the run's temporary folder, which every pytest-xdist worker shares; no lock where fcntl is missing (Windows)."""
     try:
         import fcntl
     except ImportError:
         yield
         return
-    with open(tmp_path_factory.getbasetemp().parent / "shadertoy-local-gpu-turn.lock", "a") as handle:
+    base = tmp_path_factory.getbasetemp()
+    folder = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base   # a worker's is popen-gwN in the run's
+    with open(folder / "shadertoy-local-gpu-turn.lock", "a") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
         try:
             yield
