@@ -3,14 +3,10 @@ read without a stall, and whole above 2^32 ns (4.29 s), where a 32-bit read (mod
 
 from __future__ import annotations
 
-import math
 import time
 
-import pytest
-
 from shadertoy_local import FrameState
-from shadertoy_local.gl.context import is_cpu_renderer
-from shadertoy_local.gl.raw import TimerQuery, TimerRing
+from shadertoy_local.gl.raw import TimerRing
 from shadertoy_local.gl.renderer import ProjectRenderer
 from shadertoy_local.output.headless import as_project
 
@@ -24,7 +20,8 @@ void mainImage(out vec4 c, in vec2 p) {
 }
 """
 WRAP_MS = 2 ** 32 / 1e6   # 4294.967296 ms: where a 32-bit nanosecond count wraps
-TARGET_MS = 6000.0
+IDLE_S = 4.6              # the wait inside the timed block: over WRAP_MS by 7 %
+CHEAP = "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.0, 1.0); }"
 
 
 def test_the_ring_gives_the_time_of_the_frame_two_back(session_ctx):
@@ -44,36 +41,30 @@ def test_the_ring_gives_the_time_of_the_frame_two_back(session_ctx):
     assert ring.count == 6
 
 
-def test_a_timed_block_over_four_point_three_seconds_reads_whole(session_ctx, gpu_turn):
-    """Many short frames in one timed block (no single long frame, which would hold the GPU for every process on
-    it), adding up to TARGET_MS of GPU work by this GPU's own measure of ten frames (the margin over 4.3 s
-    covers clocks that rise later in the block)."""
-    if is_cpu_renderer(session_ctx.info["GL_RENDERER"]):
-        pytest.skip("llvmpipe's timer queries count a fraction of the wall time (measured 10-25 %): 4.3 s of it "
-                    "would take minutes; this runs on a GPU (the NVIDIA suite)")
-    renderer = ProjectRenderer(session_ctx, as_project(BUSY.replace("ROWS", "64")))
-    one, ring = TimerQuery(), TimerRing(size=1)    # size 1: the block's own result, read at once
+def test_a_timed_block_over_four_point_three_seconds_reads_whole(session_ctx):
+    """A time-elapsed query's timer runs from the moment the commands before its begin are done to the moment
+    those before its end are (the GL spec's definition), idle time included. So a block of two cheap frames with
+    IDLE_S of waiting between them is timed above 4.29 s while the GPU does almost nothing.
+    This test used to keep the GPU busy for 6 s instead. In two NVIDIA runs of the suite (H200, H100), that block
+    read 0.0 or failed, and at the same time other test processes read back zeros, NaNs or denormals."""
+    renderer = ProjectRenderer(session_ctx, as_project(CHEAP))
+    ring = TimerRing(size=1)    # size 1: the block's own result, read at once
+    state = FrameState(size=(64, 36))
     try:
-        state = FrameState(size=(512, 512))
         renderer.draw(state)
         session_ctx.finish()
-        with one:
-            for _ in range(10):
-                renderer.draw(state)
-        frame_ms = max(one.result_ns / 1e6 / 10, 1e-3)
-        count = math.ceil(TARGET_MS / frame_ms)
         began = time.monotonic()
         with ring.time():
-            for _ in range(count):
-                renderer.draw(state)
+            renderer.draw(state)
+            session_ctx.finish()   # the query's begin has reached the GPU before the wait
+            time.sleep(IDLE_S)
+            renderer.draw(state)
         session_ctx.finish()
         wall_ms = (time.monotonic() - began) * 1e3
         assert ring.last_ms is not None
-        assert ring.last_ms > WRAP_MS, (ring.last_ms, count, frame_ms)
-        # The GPU's time is at most the wall time (plus a margin for the clocks) and most of it: the block keeps
-        # the GPU busy from its first frame to its last.
-        assert 0.8 * wall_ms < ring.last_ms < 1.05 * wall_ms, (ring.last_ms, wall_ms)
+        assert ring.last_ms > WRAP_MS, (ring.last_ms, wall_ms)
+        # The timer spans the block, so it is most of the wall time and never more (plus a margin for the clocks).
+        assert 0.9 * wall_ms < ring.last_ms < 1.05 * wall_ms, (ring.last_ms, wall_ms)
     finally:
         renderer.release()
-        one.release()
         ring.release()
