@@ -46,7 +46,8 @@ def test_a_timed_block_over_four_point_three_seconds_reads_whole(session_ctx):
     those before its end are (the GL spec's definition), idle time included. So a block of two cheap frames with
     IDLE_S of waiting between them is timed above 4.29 s while the GPU does almost nothing.
     This test used to keep the GPU busy for 6 s instead. In two NVIDIA runs of the suite (H200, H100), that block
-    read 0.0 or failed, and at the same time other test processes read back zeros, NaNs or denormals."""
+    failed first (its query read 0.0 on the H200), and then tests in other processes failed together (on the H200
+    they had read back zeros, NaNs or denormals)."""
     renderer = ProjectRenderer(session_ctx, as_project(CHEAP))
     ring = TimerRing(size=1)    # size 1: the block's own result, read at once
     state = FrameState(size=(64, 36))
