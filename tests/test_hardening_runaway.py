@@ -183,12 +183,18 @@ ONE_SIGNAL_THEN_A_SAVE = """
 import signal, sys, time
 from shadertoy_local.gl.watchdog import Keeper, Watchdog
 second = sys.argv[1] == "2"
+def until(done):
+    deadline = time.monotonic() + 20
+    while not done() and time.monotonic() < deadline:
+        time.sleep(0.01)
+
 with Watchdog("test") as dog:
     def save():
-        time.sleep(0.4)   # the watchdog's thread reads the first signal's wakeup byte meanwhile
+        until(lambda: dog._thread_signals >= 1)   # the watchdog's thread has read the first signal's wakeup byte
         if second:
             signal.raise_signal(signal.SIGINT)   # a Ctrl-C during the save
-            time.sleep(0.4)
+            until(lambda: dog._thread_signals >= 2)
+        time.sleep(0.2)   # what the thread says about it is written
         return "x.gif holds the 3 frames recorded so far"
     keep = dog.keep(Keeper(save=save, saving=lambda: "saving 3 frames to x.gif", lost=lambda: "x.gif is lost"))
     dog.on_stop = lambda signum: print(keep(), flush=True)
