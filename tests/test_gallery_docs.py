@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from shadertoy_local import FrameState
+from shadertoy_local.gl.build import BuildOptions
 from shadertoy_local.measure.probe import MarchProbe, probe_march
 from shadertoy_local.output.headless import render
 
@@ -109,8 +110,12 @@ def test_bounded_map_matches_every_object(gallery_images):
 
 @pytest.fixture(scope="module")
 def gallery_probes(session_ctx) -> dict[str, MarchProbe]:
-    """The gallery's march data at SIZE with its bounds and with -D RM_BOUNDS=0 (shadertoy_local/measure/probe.py)."""
-    return {name: probe_march(GALLERY, SIZE, defines=defines, ctx=session_ctx)
+    """The gallery's march data at SIZE with its bounds and with -D RM_BOUNDS=0 (shadertoy_local/measure/probe.py),
+    under the fragment pipeline. What is compared is the march, whichever pipeline runs it. Under compute, which
+    `auto` picks on NVIDIA, each of the probe's eight renders builds the fragment program and the compute shader:
+    on an H100 this fixture took 311 s, the longest step of the suite there. llvmpipe's `auto` is fragment."""
+    options = BuildOptions(pipeline="fragment")
+    return {name: probe_march(GALLERY, SIZE, defines=defines, ctx=session_ctx, options=options)
             for name, defines in (("bounded", {}), ("whole", {"RM_BOUNDS": "0"}))}
 
 
