@@ -53,9 +53,10 @@ def slow_frames(session_ctx):
 
 @pytest.fixture
 def gpu_turn(tmp_path_factory) -> Iterator[None]:
-    """Held for the whole test: tests that keep the GPU busy for seconds (runaway frames, the watchdog's slow passes) run
-    one at a time, so that none measures its frames while another's share the GPU. An exclusive lock on a file in
-    the run's temporary folder, which every pytest-xdist worker shares; no lock where fcntl is missing (Windows)."""
+    """Held for the whole test: tests that keep the GPU busy for seconds (runaway frames, the watchdog's slow
+    passes) run one at a time, so that none measures its frames while another's share the GPU. An exclusive lock on
+    a file in the run's temporary folder, which every pytest-xdist worker shares; no lock where fcntl is missing
+    (Windows)."""
     try:
         import fcntl
     except ImportError:
