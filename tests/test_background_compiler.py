@@ -13,16 +13,10 @@ import sys
 SCRIPT = r"""
 import json, threading, time
 import glfw
+from shadertoy_local.gl.context import window_context
 from shadertoy_local.live.background_compile import BackgroundCompiler
 
-assert glfw.init()
-glfw.window_hint(glfw.VISIBLE, False)
-glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
-glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
-glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
-glfw.window_hint(glfw.OPENGL_FORWARD_COMPAT, True)
-window = glfw.create_window(16, 16, "background compiler test", None, None)
-assert window, "no glfw window"
+window, ctx = window_context("background compiler test", (16, 16), vsync=False)   # the live window's own kind
 done = []
 compiler = BackgroundCompiler(glfw, window, on_done=done.append)
 assert compiler.available, "no shared hidden context"

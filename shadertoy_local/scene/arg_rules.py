@@ -49,10 +49,6 @@ def rule(text: str, names: tuple[str, ...], holds: Callable[[Args], bool]) -> Ar
     return ArgRule(text, names, holds)
 
 
-def _distance(a: Sequence[float], b: Sequence[float]) -> float:
-    return math.dist(a, b)
-
-
 # Per primitive (GLSL name), its rules; a primitive that is not listed takes any finite values.
 ARG_RULES: dict[str, tuple[ArgRule, ...]] = {
     "sdSphere": (at_least("s"),),
@@ -84,7 +80,7 @@ ARG_RULES: dict[str, tuple[ArgRule, ...]] = {
     "sdRoundCone": (at_least("r1"), at_least("r2"), above("h"),
                     rule("|r1 - r2| < h", ("r1", "r2", "h"), lambda a: abs(a["r1"] - a["r2"]) < a["h"]),
                     rule("|r1 - r2| < |b - a|", ("a", "b", "r1", "r2"),
-                         lambda a: abs(a["r1"] - a["r2"]) < _distance(a["a"], a["b"]))),
+                         lambda a: abs(a["r1"] - a["r2"]) < math.dist(a["a"], a["b"]))),
     "sdRoundedCylinder": (at_least("ra"), at_least("rb"), at_least("h"),
                           rule("rb <= 2 ra", ("ra", "rb"), lambda a: a["rb"] <= 2.0 * a["ra"])),
     "sdSolidAngle": (at_least("ra"),),
@@ -92,7 +88,7 @@ ARG_RULES: dict[str, tuple[ArgRule, ...]] = {
     "sdTriPrism": (at_least("h"),),
     "sdVerticalCapsule": (at_least("h"), at_least("r")),
     "sdVesicaSegment": (above("w"), rule("w <= |b - a| / 2", ("a", "b", "w"),
-                                         lambda a: a["w"] <= 0.5 * _distance(a["a"], a["b"]))),
+                                         lambda a: a["w"] <= 0.5 * math.dist(a["a"], a["b"]))),
 }
 
 
