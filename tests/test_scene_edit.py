@@ -17,7 +17,7 @@ import pytest
 
 from shadertoy_local.errors import UsageError, UsageTypeError
 from shadertoy_local.scene import SceneError, parse_scene_text, scene_distance
-from shadertoy_local.scene.arg_rules import broken_rule
+from shadertoy_local.scene.arg_rules import broken_rule, by_name
 from shadertoy_local.scene.catalog import primitives
 from shadertoy_local.scene.edit import Field, SceneDocument, fields, tidy_float
 from shadertoy_local.scene.model import Scene
@@ -171,10 +171,9 @@ def _other_rule_refuses(doc: SceneDocument, field: Field, value: Any) -> bool:
     if field.path[:1] != ("objects",) or field.path[2:3] != ("args",):
         return False
     obj = doc.scene.objects[field.path[1]]
-    names = [name for _, name in obj.overload.params]
-    args = {n: a for n, a in zip(names, obj.args, strict=True)}
-    args[names[field.path[3]]] = tuple(value) if isinstance(value, (list, tuple)) else value
-    broken = broken_rule(obj.shape.name, args)
+    args = list(obj.args)
+    args[field.path[3]] = value
+    broken = broken_rule(obj.shape.name, by_name(obj.overload.params, args))
     if broken is None:
         return False
     assert broken.limit is None, f"{field.path}: its own limit {broken.text} refuses {value}"

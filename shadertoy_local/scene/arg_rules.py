@@ -92,6 +92,11 @@ ARG_RULES: dict[str, tuple[ArgRule, ...]] = {
 }
 
 
+def by_name(params: Sequence[tuple[str, str]], args: Sequence[Any]) -> Args:
+    """An overload's argument values by parameter name (params: its (GLSL type, name) pairs), vectors as tuples."""
+    return {name: tuple(a) if isinstance(a, (list, tuple)) else a for (_, name), a in zip(params, args, strict=True)}
+
+
 def rules_for(primitive: str, params: Sequence[str]) -> tuple[ArgRule, ...]:
     """The rules of `primitive` that apply to an overload with these parameter names."""
     return tuple(r for r in ARG_RULES.get(primitive, ()) if set(r.names) <= set(params))

@@ -21,7 +21,7 @@ from typing import Any, NoReturn
 
 from shadertoy_local import validate
 from shadertoy_local.errors import ProjectError
-from shadertoy_local.scene.arg_rules import broken_rule
+from shadertoy_local.scene.arg_rules import broken_rule, by_name
 from shadertoy_local.scene.catalog import Overload, Primitive, library_options, match_overload, primitives
 from shadertoy_local.scene.locate import Locator, Path, json_locator, toml_locator
 from shadertoy_local.scene.settings import COLOR_LIMIT, Limit, Setting, Vec3, default, limit_of, setting
@@ -561,10 +561,9 @@ def _object(t: _Table) -> SceneObject:
         forms = " or ".join(ov.describe(prim.name) for ov in prim.overloads)
         t.ctx.fail((*t.path, "args"), f"{prim.name} takes {forms}; give args = [...] with those values in "
                    f"order (numbers for float, lists for vec2/vec3), got {_short(args)}")
-    names = [name for _, name in overload.params]
-    named = {n: tuple(a) if isinstance(a, list) else a for n, a in zip(names, args, strict=True)}
-    broken = broken_rule(prim.name, named)
+    broken = broken_rule(prim.name, by_name(overload.params, args))
     if broken is not None:
+        names = [name for _, name in overload.params]
         values = ", ".join(f"{n} = {_short(args[names.index(n)])}" for n in broken.names)
         t.ctx.fail((*t.path, "args", names.index(broken.names[0])),
                    f"{overload.describe(prim.name)} needs {broken.text}, got {values}")
