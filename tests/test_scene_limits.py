@@ -75,12 +75,15 @@ def test_the_loader_refuses_what_the_table_refuses_and_takes_its_bounds(section,
 def test_the_panel_fields_clamp_to_the_loaders_limits():
     text = (BASE + 'trap_color = [1.0, 0.0, 0.0]\n[[lights]]\nposition = [1.0, 2.0, 3.0]\n'
             "[march]\nepsilon = 0.01\nomega = 1.2\n[outline]\nenabled = true\n")
-    found = fields(parse_scene_text(text, "s.toml", fmt="toml"))
+    scene = parse_scene_text(text, "s.toml", fmt="toml")
+    found = fields(scene)
     limited = 0
     for f in found:
         limit = COLOR_LIMIT if f.kind == "color" else limit_of(f.path)
         if f.path[2:3] == ("args",):   # a primitive's argument: its own lower bound (scene/arg_rules.py)
-            limit = next(r.limit for r in rules_for("sdSphere", ("s",)) if r.limit is not None)
+            obj = scene.objects[f.path[1]]
+            name = obj.overload.params[f.path[3]][1]
+            limit = next((r.limit for r in rules_for(obj.shape.name, (name,)) if r.limit is not None), None)
         if limit is None:
             assert f.minimum is None and f.maximum is None, f
             continue
